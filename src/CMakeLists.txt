@@ -1,0 +1,2 @@
+# Modules, bottom-up; each links only to modules listed before it.
+add_subdirectory(util)

@@ -1,0 +1,20 @@
+set(EOGS_BINARY $<TARGET_FILE:eogs>)
+configure_file(support/test_paths.h.in ${CMAKE_CURRENT_BINARY_DIR}/support/test_paths.h.tmp @ONLY)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/support/test_paths.h
+     INPUT ${CMAKE_CURRENT_BINARY_DIR}/support/test_paths.h.tmp)
+
+add_library(eogs_test_support STATIC support/test_support.cc)
+target_include_directories(eogs_test_support PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_CURRENT_BINARY_DIR}/support)
+target_link_libraries(eogs_test_support PUBLIC GTest::gtest eogs_flags)
+add_dependencies(eogs_test_support eogs)
+
+# Unit suites mirror src/ one to one.
+eogs_add_test(MODULE util
+  SRCS unit/util/parallel_test.cc unit/util/check_test.cc
+  LIBS eogs_util)
+
+# The binary's behaviour: help, usage errors, exit codes, messages.
+eogs_add_test(MODULE cli LABEL cli
+  SRCS cli/cli_test.cc
+  LIBS eogs_util)

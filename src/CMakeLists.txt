@@ -1,2 +1,3 @@
 # Modules, bottom-up; each links only to modules listed before it.
 add_subdirectory(util)
+add_subdirectory(io)

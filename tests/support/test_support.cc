@@ -74,6 +74,12 @@ CommandResult RunEogs(const std::vector<std::string>& args) {
   return RunShell(line);
 }
 
+CommandResult ValidateAgainstSchema(const fs::path& json_path, const std::string& schema_file) {
+  return RunShell("python3 " + Quote((SourceDir() / "tests/support/validate_json.py").string()) +
+                  " " + Quote((SourceDir() / "schemas" / schema_file).string()) + " " +
+                  Quote(json_path.string()));
+}
+
 fs::path Jax068Dir() {
   const fs::path dir = DataDir() / "jax_068";
   return fs::exists(dir / "images") ? dir : fs::path();

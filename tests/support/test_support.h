@@ -38,6 +38,11 @@ CommandResult RunEogs(const std::vector<std::string>& args);
 // Runs a shell command line, capturing stdout and stderr.
 CommandResult RunShell(const std::string& command_line);
 
+// Validates the JSON document at `json_path` against `schemas/<schema_file>` with Debian's
+// python3-jsonschema; exit_code 0 when valid, the errors in `err` otherwise.
+CommandResult ValidateAgainstSchema(const std::filesystem::path& json_path,
+                                    const std::string& schema_file);
+
 // The JAX_068 folder, or an empty path when the shared data is absent.
 std::filesystem::path Jax068Dir();
 

@@ -1,6 +1,7 @@
 // The command table: one line per command, in the order `eogs --help` lists them.
-#include "command.h"
 #include "commands.h"
+
+#include "command.h"
 
 namespace eogs::app {
 

@@ -1,9 +1,9 @@
 // Factories of every command; add a line here and in kCommandFactories for a new command.
 #pragma once
 
-#include <memory>
-
 #include "command.h"
+
+#include <memory>
 
 namespace eogs::app {
 

@@ -2,10 +2,10 @@
 // - done." (GDALTermProgress), so that QGIS and scripts can parse it.
 #pragma once
 
+#include "util/progress.h"
+
 #include <cstdio>
 #include <string>
-
-#include "util/progress.h"
 
 namespace eogs::app {
 

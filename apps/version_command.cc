@@ -1,12 +1,13 @@
 // `eogs version`: the tool, its build and the library versions it was built with.
+#include "command.h"
+#include "commands.h"
+
+#include "util/version.h"
+
 #include <gdal.h>
 #include <proj.h>
 
 #include <cstdio>
-
-#include "command.h"
-#include "commands.h"
-#include "util/version.h"
 
 namespace eogs::app {
 namespace {
@@ -19,8 +20,12 @@ class VersionCommand : public Command {
   }
   void AddArgs(CLI::App&) override {}
   int Run(const GlobalOptions&) override {
-    std::printf("eogs %s (%s)\nGDAL %s\nPROJ %d.%d.%d\n", kVersion, kGitSha,
-                GDALVersionInfo("RELEASE_NAME"), PROJ_VERSION_MAJOR, PROJ_VERSION_MINOR,
+    std::printf("eogs %s (%s)\nGDAL %s\nPROJ %d.%d.%d\n",
+                kVersion,
+                kGitSha,
+                GDALVersionInfo("RELEASE_NAME"),
+                PROJ_VERSION_MAJOR,
+                PROJ_VERSION_MINOR,
                 PROJ_VERSION_PATCH);
     return 0;
   }

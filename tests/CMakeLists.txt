@@ -14,6 +14,10 @@ eogs_add_test(MODULE util
   SRCS unit/util/parallel_test.cc unit/util/check_test.cc
   LIBS eogs_util)
 
+eogs_add_test(MODULE io
+  SRCS unit/io/scene_manifest_test.cc
+  LIBS eogs_io)
+
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc

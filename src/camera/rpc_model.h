@@ -5,11 +5,11 @@
 // coordinates used by the affine cameras are in camera/pixel_convention.h.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <array>
 #include <limits>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace eogs::camera {
 

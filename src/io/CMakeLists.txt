@@ -1,4 +1,6 @@
 eogs_add_module(NAME io
-  SRCS gdal_raii.cc
+  SRCS
+    gdal_raii.cc
+    scene_manifest.cc
   PUBLIC eogs_util
-  PRIVATE GDAL::GDAL)
+  PRIVATE GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -1,10 +1,10 @@
 #include "io/gdal_raii.h"
 
+#include "util/error.h"
+
 #include <cpl_error.h>
 
 #include <filesystem>
-
-#include "util/error.h"
 
 namespace eogs::io {
 
@@ -31,8 +31,8 @@ DatasetPtr OpenRaster(const std::string& path) {
   DatasetPtr dataset(GDALDataset::FromHandle(
       GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
   if (!dataset) {
-    const std::string why = capture.last_error().empty() ? "not a raster GDAL can read"
-                                                         : capture.last_error();
+    const std::string why =
+        capture.last_error().empty() ? "not a raster GDAL can read" : capture.last_error();
     throw InputError("io: cannot open '" + path + "' as a raster: " + why);
   }
   if (dataset->GetRasterCount() == 0) {

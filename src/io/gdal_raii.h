@@ -1,6 +1,6 @@
-// Internal to io (GDAL stays inside this module): RAII around GDAL handles and GDAL's error reporting. GDAL never prints from the library:
-// every GDAL call that can fail runs under a ScopedGdalErrorCapture, and the captured text goes
-// into the exception message.
+// Internal to io (GDAL stays inside this module): RAII around GDAL handles and GDAL's error
+// reporting. GDAL never prints from the library: every GDAL call that can fail runs under a
+// ScopedGdalErrorCapture, and the captured text goes into the exception message.
 #pragma once
 
 #include <gdal_priv.h>

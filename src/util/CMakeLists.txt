@@ -7,6 +7,6 @@ endif()
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/src/util/version.h @ONLY)
 
 eogs_add_module(NAME util
-  SRCS parallel.cc
+  SRCS atomic_file.cc parallel.cc
   PUBLIC Eigen3::Eigen
   PRIVATE TBB::tbb)

@@ -3,10 +3,10 @@
 // input (user input gets a ConfigError/InputError naming the field and the file).
 #pragma once
 
+#include "util/error.h"
+
 #include <sstream>
 #include <string>
-
-#include "util/error.h"
 
 namespace eogs::internal {
 
@@ -41,10 +41,10 @@ class CheckFailure {
   } else                 \
     ::eogs::internal::CheckFailure(__FILE__, __LINE__, #cond) << " "
 
-#define EOGS_CHECK_OP(a, op, b)                                                                 \
-  if ((a)op(b)) {                                                                               \
-  } else                                                                                        \
-    ::eogs::internal::CheckFailure(__FILE__, __LINE__, #a " " #op " " #b)                        \
+#define EOGS_CHECK_OP(a, op, b)                                           \
+  if ((a)op(b)) {                                                         \
+  } else                                                                  \
+    ::eogs::internal::CheckFailure(__FILE__, __LINE__, #a " " #op " " #b) \
         << " (" << (a) << " vs. " << (b) << ") "
 
 #define EOGS_CHECK_EQ(a, b) EOGS_CHECK_OP(a, ==, b)

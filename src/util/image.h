@@ -3,10 +3,10 @@
 // camera/pixel_convention.h. No third-party type crosses module boundaries.
 #pragma once
 
+#include "util/check.h"
+
 #include <cstddef>
 #include <vector>
-
-#include "util/check.h"
 
 namespace eogs::util {
 

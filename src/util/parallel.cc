@@ -24,29 +24,32 @@ int MaxThreads() {
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 }
 
-void ParallelFor(std::size_t n, std::size_t grain,
+void ParallelFor(std::size_t n,
+                 std::size_t grain,
                  const std::function<void(std::size_t, std::size_t)>& body) {
   if (n == 0) return;
   if (grain == 0) grain = 1;
   const std::size_t chunks = NumChunks(n, grain);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks, 1),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t c = r.begin(); c != r.end(); ++c) {
-                        const std::size_t begin = c * grain;
-                        const std::size_t end = std::min(n, begin + grain);
-                        body(begin, end);
-                      }
-                    },
-                    tbb::simple_partitioner());
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, chunks, 1),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+          const std::size_t begin = c * grain;
+          const std::size_t end = std::min(n, begin + grain);
+          body(begin, end);
+        }
+      },
+      tbb::simple_partitioner());
 }
 
 void ParallelForChunks(std::size_t num_chunks, const std::function<void(std::size_t)>& body) {
   if (num_chunks == 0) return;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_chunks, 1),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t c = r.begin(); c != r.end(); ++c) body(c);
-                    },
-                    tbb::simple_partitioner());
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, num_chunks, 1),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) body(c);
+      },
+      tbb::simple_partitioner());
 }
 
 }  // namespace eogs::util

@@ -28,7 +28,8 @@ int MaxThreads();
 
 // Calls body(begin, end) on disjoint chunks [begin, end) covering [0, n), each at most `grain`
 // long (grain >= 1), possibly concurrently.
-void ParallelFor(std::size_t n, std::size_t grain,
+void ParallelFor(std::size_t n,
+                 std::size_t grain,
                  const std::function<void(std::size_t begin, std::size_t end)>& body);
 
 // Number of chunks ParallelFor(n, grain, ...) makes; chunk k is

@@ -1,8 +1,8 @@
 // Behaviour of the eogs binary as a user meets it: help, version, usage errors.
+#include "test_support.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include "test_support.h"
 
 namespace eogs::test {
 namespace {

@@ -2,13 +2,13 @@
 // skipping tests whose real data is absent.
 #pragma once
 
+#include "test_paths.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include "test_paths.h"
 
 namespace eogs::test {
 
@@ -49,8 +49,8 @@ std::filesystem::path Jax068Dir();
 }  // namespace eogs::test
 
 // Skips the current test, saying why, when the JAX_068 data is absent.
-#define EOGS_REQUIRE_JAX068()                                                      \
-  do {                                                                             \
-    if (::eogs::test::Jax068Dir().empty())                                         \
+#define EOGS_REQUIRE_JAX068()                                                     \
+  do {                                                                            \
+    if (::eogs::test::Jax068Dir().empty())                                        \
       GTEST_SKIP() << "JAX_068 data not found under " << ::eogs::test::DataDir(); \
   } while (0)

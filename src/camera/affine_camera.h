@@ -11,7 +11,7 @@ namespace eogs::camera {
 struct AffineCamera {
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();  // rows: u, v, a (altitude, metres)
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  int width = 0;   // raster the camera images, pixels
+  int width = 0;  // raster the camera images, pixels
   int height = 0;
 
   // (u, v, a) of a world point.

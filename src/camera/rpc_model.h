@@ -1,15 +1,18 @@
 // RPC camera (Rational Polynomial Coefficients, RPC00B term order): maps geodetic
 // (lon_deg, lat_deg, h_m above the WGS 84 ellipsoid) to image (col, row) in RPC pixel
 // coordinates, where integer values are pixel CENTRES (col 0 = centre of the first column).
-// GDAL's pixel/line space puts integers on pixel corners: gdal = rpc + 0.5. The normalised
-// coordinates used by the affine cameras are in camera/pixel_convention.h.
+// GDAL's pixel/line space puts integers on pixel corners: gdal = rpc + 0.5. Both conventions and
+// the normalised coordinates used by the affine cameras are defined in camera/pixel_convention.h.
+// Rows are lines (LINE_*), columns are samples (SAMP_*). Polynomials are evaluated in double in
+// the RPC00B term order 1, L, P, H, LP, LH, PH, L², P², H², PLH, L³, LP², LH², L²P, P³, PH², L²H,
+// P²H, H³ with L, P, H the normalised longitude, latitude and height.
 #pragma once
+
+#include <Eigen/Core>
 
 #include <array>
 #include <limits>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace eogs::camera {
 
@@ -27,7 +30,10 @@ struct RpcCoefficients {
 
 // Checks that every coefficient is finite and every scale non-zero; returns "" when valid, else
 // the first offending field and value in GDAL's upper-case name, e.g. "LINE_SCALE=0 (expected a
-// non-zero scale)". The caller adds the file name.
+// non-zero scale)". The caller adds the file name. Coefficient k (0-based) of a 20-term list is
+// named with the RPC00B TRE's 1-based suffix, e.g. "LINE_NUM_COEFF_4=nan (expected a finite
+// number)"; an all-zero denominator is rejected as "SAMP_DEN_COEFF=0 (expected a non-zero
+// denominator polynomial)". The optional MIN_/MAX_ validity box may be NaN.
 std::string ValidateRpc(const RpcCoefficients& rpc);
 
 class RpcModel {
@@ -43,9 +49,23 @@ class RpcModel {
   // d(col, row) / d(lon_deg, lat_deg, h_m), analytic.
   Eigen::Matrix<double, 2, 3> ProjectJacobian(const Eigen::Vector3d& lon_lat_h) const;
 
+  // Project and its Jacobian in one evaluation (cheaper than the two calls).
+  Eigen::Vector2d ProjectWithJacobian(const Eigen::Vector3d& lon_lat_h,
+                                      Eigen::Matrix<double, 2, 3>* jacobian) const;
+
   // (col, row, h_m) -> (lon_deg, lat_deg) by Newton iteration on Project; throws NumericError if
   // it does not converge to 1e-6 px.
   Eigen::Vector2d Localize(const Eigen::Vector2d& col_row, double h_m) const;
+
+  // Same, starting the iteration at `lon_lat_start_deg` (e.g. a neighbouring sample's solution)
+  // instead of the RPC's (LONG_OFF, LAT_OFF).
+  Eigen::Vector2d Localize(const Eigen::Vector2d& col_row,
+                           double h_m,
+                           const Eigen::Vector2d& lon_lat_start_deg) const;
+
+  // Localisation stops once the reprojection error is below this (pixels).
+  static constexpr double kLocalizeTolerancePx = 1e-6;
+  static constexpr int kLocalizeMaxIterations = 50;
 
  private:
   RpcCoefficients rpc_;

@@ -18,3 +18,14 @@ eogs_add_test(MODULE util
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc
   LIBS eogs_util)
+
+eogs_add_test(MODULE camera
+  SRCS unit/camera/jax_views.cc
+       unit/camera/rpc_model_test.cc
+       unit/camera/pixel_convention_test.cc
+       unit/camera/local_frame_test.cc
+  LIBS eogs_camera GDAL::GDAL GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
+  target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized)
+endif()

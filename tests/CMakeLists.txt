@@ -24,6 +24,10 @@ eogs_add_test(MODULE camera
        unit/camera/rpc_model_test.cc
        unit/camera/pixel_convention_test.cc
        unit/camera/local_frame_test.cc
+       unit/camera/scene_frame_test.cc
+       unit/camera/affine_fit_test.cc
+       unit/camera/sun_camera_test.cc
+       unit/camera/triangulation_test.cc
   LIBS eogs_camera GDAL::GDAL GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.

@@ -41,6 +41,7 @@ GridSamples LocaliseGrid(const RpcModel& rpc,
                          int width,
                          int height,
                          const SceneFrame& frame,
+                         const UtmProjection& projection,
                          const AffineFitOptions& options,
                          double offset) {
   const int nc = options.num_cols - (offset > 0 ? 1 : 0);
@@ -73,7 +74,7 @@ GridSamples LocaliseGrid(const RpcModel& rpc,
       }
     }
   });
-  UtmProjection(frame.zone).UtmFromLonLatInPlace(&lon_lat);
+  projection.UtmFromLonLatInPlace(&lon_lat);
   samples.x_world.resize(3, n);
   for (Eigen::Index k = 0; k < n; ++k) {
     samples.x_world.col(k) = frame.WorldFromUtm({lon_lat(0, k), lon_lat(1, k), samples.h_m(k)});
@@ -129,7 +130,8 @@ AffineFit FitAffineCamera(const RpcModel& rpc,
             << ", height=" << height << ")";
     throw ConfigError(message.str());
   }
-  const GridSamples samples = LocaliseGrid(rpc, width, height, frame, options, 0.0);
+  const UtmProjection projection(frame.zone);
+  const GridSamples samples = LocaliseGrid(rpc, width, height, frame, projection, options, 0.0);
   const Eigen::Matrix3Xd targets = Targets(samples, width, height);
 
   // Ordinary least squares with intercept: centre inputs and targets, scale input columns to unit
@@ -167,7 +169,7 @@ AffineFit FitAffineCamera(const RpcModel& rpc,
                  std::abs(fit.camera.Project(samples.x_world.col(k))(2) - targets(2, k)));
   }
   if (options.check_grid) {
-    const GridSamples check = LocaliseGrid(rpc, width, height, frame, options, 0.5);
+    const GridSamples check = LocaliseGrid(rpc, width, height, frame, projection, options, 0.5);
     const Eigen::Matrix3Xd check_targets = Targets(check, width, height);
     report.num_check_samples = static_cast<int>(check_targets.cols());
     std::tie(report.check_rms_px, report.check_max_px) =

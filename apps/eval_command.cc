@@ -6,10 +6,13 @@
 #include "eval/dsm_evaluation.h"
 #include "eval/eval_report.h"
 #include "io/raster_io.h"
+#include "util/error.h"
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace eogs::app {
@@ -67,6 +70,18 @@ class EvalCommand : public Command {
   }
 
   int Run(const GlobalOptions& global) override {
+    // Outputs are checked first so that a bad path costs nothing and leaves nothing behind.
+    for (const auto& [option, path] : {std::pair{"-o", report_path_},
+                                       std::pair{"--error-map", error_map_path_},
+                                       std::pair{"--registered", registered_path_}}) {
+      if (path.empty()) continue;
+      const auto folder = std::filesystem::path(path).parent_path();
+      if (!folder.empty() && !std::filesystem::is_directory(folder)) {
+        throw ConfigError(std::string("eval: the folder '") + folder.string() + "' of " + option +
+                          " does not exist; expected an existing folder (" + option + "=" + path +
+                          ")");
+      }
+    }
     options_.register_dsm = !no_register_;
     options_.resampling = io::ParseResampling(resampling_);
     const eval::EvalReport report = eval::EvaluateDsm(inputs_, options_);

@@ -18,3 +18,17 @@ eogs_add_test(MODULE util
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc
   LIBS eogs_util)
+
+eogs_add_test(MODULE io
+  SRCS unit/io/raster_io_test.cc
+  LIBS eogs_io GDAL::GDAL)
+
+eogs_add_test(MODULE eval
+  SRCS unit/eval/registration_test.cc unit/eval/dsm_metrics_test.cc
+       unit/eval/dsm_evaluation_test.cc
+  LIBS eogs_eval eogs_io GDAL::GDAL)
+
+# `eogs eval` as a user meets it: outputs, schema, exit codes and messages on bad input.
+eogs_add_test(MODULE eval_cli LABEL cli
+  SRCS cli/eval_cli_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -333,9 +333,7 @@ EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options) {
   } catch (const InputError& e) {
     throw InputError(std::string(e.what()) + " [" + pred_path + "]");
   }
-  report.prediction_resampled =
-      !(io::IsSameCrs(prediction.crs_wkt, truth.crs_wkt) || prediction.crs_wkt.empty()) ||
-      prediction.geotransform != truth_grid.geotransform;
+  report.prediction_resampled = !io::IsCellAligned(io::GridOf(prediction), truth_grid);
   report.truth_grid = truth_grid;
   const util::ImageF pred_on_truth = FirstBand(on_grid);
 

@@ -1,6 +1,7 @@
 #include "eval/eval_report.h"
 
 #include "util/error.h"
+#include "util/version.h"
 
 #include <nlohmann/json.hpp>
 
@@ -61,6 +62,7 @@ std::string EvalReportJson(const EvalReport& report) {
   for (const DsmScore& s : report.scores) scores[s.name] = ScoreJson(s);
   const json doc = {
       {"schema_version", kEvalReportSchemaVersion},
+      {"tool", {{"name", "eogs"}, {"version", kVersion}, {"git_sha", kGitSha}}},
       {"error_convention", "prediction minus truth, metres"},
       {"prediction",
        {{"path", report.inputs.prediction_path},

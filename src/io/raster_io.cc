@@ -115,7 +115,7 @@ bool NearInteger(double v, double* rounded) {
 }
 
 // True when target pixels are source pixels shifted by a whole (col_offset, row_offset).
-bool IsAlignedGrid(const GeoRaster& source,
+bool AlignedOffset(const RasterGrid& source,
                    const RasterGrid& target,
                    long* col_offset,
                    long* row_offset) {
@@ -295,6 +295,12 @@ RasterGrid GridOf(const GeoRaster& raster) {
   return RasterGrid{raster.width(), raster.height(), raster.geotransform, raster.crs_wkt};
 }
 
+bool IsCellAligned(const RasterGrid& source, const RasterGrid& target) {
+  long col_offset = 0;
+  long row_offset = 0;
+  return AlignedOffset(source, target, &col_offset, &row_offset);
+}
+
 GeoRaster WarpToGrid(const GeoRaster& source, const RasterGrid& target, Resampling resampling) {
   EOGS_CHECK(source.has_geotransform) << "WarpToGrid needs a georeferenced source";
   GeoRaster result;
@@ -309,7 +315,7 @@ GeoRaster WarpToGrid(const GeoRaster& source, const RasterGrid& target, Resampli
 
   long col_offset = 0;
   long row_offset = 0;
-  if (IsAlignedGrid(source, target, &col_offset, &row_offset)) {
+  if (AlignedOffset(GridOf(source), target, &col_offset, &row_offset)) {
     for (int b = 0; b < source.bands(); ++b) {
       for (int row = 0; row < target.height; ++row) {
         const long src_row = row + row_offset;

@@ -68,6 +68,11 @@ struct RasterGrid {
 // The grid `raster` lies on.
 RasterGrid GridOf(const GeoRaster& raster);
 
+// True when `target` cells are `source` cells shifted by a whole number of pixels (within
+// 1e-6 px): same pixel size and orientation, no rotation, and the same CRS (or either has none).
+// WarpToGrid then copies cells instead of interpolating.
+bool IsCellAligned(const RasterGrid& source, const RasterGrid& target);
+
 // Resamples every band of `source` onto `target` with GDAL's warper: reprojects when both have a
 // CRS and they differ (no reprojection when either has none), NaN source cells are nodata, cells
 // of the target not covered are NaN. When the grids share CRS, pixel size and orientation and

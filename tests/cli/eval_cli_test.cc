@@ -124,6 +124,25 @@ TEST_F(EvalCli, JsonGoesToStdout) {
   const nlohmann::json doc = nlohmann::json::parse(r.out);
   EXPECT_EQ(doc["scores"]["without_mask"]["metrics"]["mae_m"].get<double>(), 0.0);
   EXPECT_EQ(doc["scores"]["without_mask"]["completeness"].get<double>(), 1.0);
+  EXPECT_EQ(doc["prediction"]["resampled"], false);
+}
+
+TEST_F(EvalCli, NoRegisterScoresTheRawDifference) {
+  io::GeoRaster raised = GeoTruth();
+  for (float& v : raised.data.data()) v += 1.5f;
+  const std::string pred = Write("raised.tif", raised);
+  const auto raw =
+      RunEogs({"eval", pred, truth_, "--truth-srs", "EPSG:32617", "--no-register", "--json"});
+  ASSERT_EQ(raw.exit_code, 0) << raw.err;
+  const auto raw_doc = nlohmann::json::parse(raw.out)["scores"]["without_mask"];
+  EXPECT_NEAR(raw_doc["metrics"]["mae_m"].get<double>(), 1.5, 1e-5);
+  EXPECT_NEAR(raw_doc["metrics"]["mean_m"].get<double>(), 1.5, 1e-5);
+  EXPECT_EQ(raw_doc["registration"]["enabled"], false);
+  const auto reg = RunEogs({"eval", pred, truth_, "--truth-srs", "EPSG:32617", "--json"});
+  ASSERT_EQ(reg.exit_code, 0) << reg.err;
+  const auto reg_doc = nlohmann::json::parse(reg.out)["scores"]["without_mask"];
+  EXPECT_LT(reg_doc["metrics"]["mae_m"].get<double>(), 1e-5);
+  EXPECT_NEAR(reg_doc["registration"]["vertical_offset_m"].get<double>(), -1.5, 1e-5);
 }
 
 TEST_F(EvalCli, SidecarIsFoundBesideTheTruthOrGivenExplicitly) {

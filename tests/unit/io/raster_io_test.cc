@@ -175,6 +175,18 @@ TEST(WarpToGrid, AlignedGridsAreCopiedExactlyWithNaNOutside) {
   EXPECT_TRUE(IsSameCrs(out.crs_wkt, src.crs_wkt));
 }
 
+TEST(WarpToGrid, CellAlignmentNeedsWholePixelOffsetsAndTheSameCrs) {
+  const RasterGrid grid = GridOf(MakeRaster());
+  RasterGrid other = grid;
+  other.geotransform[0] += 2 * 0.5;
+  EXPECT_TRUE(IsCellAligned(grid, other));
+  other.geotransform[0] += 0.25;
+  EXPECT_FALSE(IsCellAligned(grid, other));
+  other = grid;
+  other.crs_wkt = CrsWktFromUserInput("EPSG:32618", "test");
+  EXPECT_FALSE(IsCellAligned(grid, other));
+}
+
 TEST(WarpToGrid, HalfPixelOffsetBilinearAveragesAndNearestPicksACell) {
   GeoRaster src = MakeRaster();
   src.data.at(0, 3, 4) = 4.0f + 1.5f;  // no NaN here: the ramp x + 0.5 y everywhere

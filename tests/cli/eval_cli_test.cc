@@ -200,6 +200,13 @@ TEST_F(EvalCli, PredictionInDegreesWithoutCrsIsRejected) {
   ExpectBadInput(Eval(Write("degrees.tif", degrees)), {"degrees.tif", "looks like degrees"});
 }
 
+TEST_F(EvalCli, DegreesLabelledAsUtmAreRejectedWithAHint) {
+  io::GeoRaster degrees = GeoTruth();  // keeps EPSG:32617
+  degrees.geotransform = {-81.66509, 5.2e-6, 0.0, 30.34997, 0.0, -5.2e-6};
+  ExpectBadInput(Eval(Write("utm_degrees.tif", degrees)),
+                 {"utm_degrees.tif", "does not overlap", "look like degrees"});
+}
+
 TEST_F(EvalCli, MetresLabelledAsGeographicAreRejected) {
   io::GeoRaster wrong = GeoTruth();
   wrong.crs_wkt = io::CrsWktFromUserInput("EPSG:4326", "test");

@@ -145,6 +145,41 @@ TEST_F(EvalCli, NoRegisterScoresTheRawDifference) {
   EXPECT_NEAR(reg_doc["registration"]["vertical_offset_m"].get<double>(), -1.5, 1e-5);
 }
 
+TEST_F(EvalCli, ExcludedClassesAreRemovedFromTheTruthBeforeScoring) {
+  // JAX_068's classification has no water, so a synthetic one: class 9 on the top 50 rows, where
+  // the prediction is 100 m off.
+  io::GeoRaster pred = GeoTruth();
+  io::GeoRaster cls = GeoTruth();
+  for (int r = 0; r < 512; ++r)
+    for (int c = 0; c < 512; ++c) {
+      cls.data.at(0, r, c) = r < 50 ? 9.0f : 6.0f;
+      if (r < 50) pred.data.at(0, r, c) += 100.0f;
+    }
+  const std::string pred_path = Write("pred_water.tif", pred);
+  const std::string cls_path = Write("cls_water.tif", cls);
+  const auto with_cls = RunEogs(
+      {"eval", pred_path, truth_, "--truth-srs", "EPSG:32617", "--cls", cls_path, "--json"});
+  ASSERT_EQ(with_cls.exit_code, 0) << with_cls.err;
+  const auto s = nlohmann::json::parse(with_cls.out)["scores"]["without_mask"];
+  EXPECT_EQ(s["metrics"]["mae_m"].get<double>(), 0.0);
+  EXPECT_EQ(s["pixels"]["excluded_by_classes"].get<long>(), 50 * 512);
+  EXPECT_EQ(s["pixels"]["evaluated"].get<long>(), 462 * 512);
+  const auto other = RunEogs({"eval",
+                              pred_path,
+                              truth_,
+                              "--truth-srs",
+                              "EPSG:32617",
+                              "--cls",
+                              cls_path,
+                              "--water-classes",
+                              "2,5",
+                              "--json"});
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  const auto o = nlohmann::json::parse(other.out)["scores"]["without_mask"];
+  EXPECT_EQ(o["pixels"]["excluded_by_classes"].get<long>(), 0);
+  EXPECT_GT(o["metrics"]["mae_m"].get<double>(), 1.0);
+}
+
 TEST_F(EvalCli, SidecarIsFoundBesideTheTruthOrGivenExplicitly) {
   const std::string pred = Write("truth_geo.tif", GeoTruth());
   fs::copy_file(truth_, tmp_ / "copy_DSM.tif");

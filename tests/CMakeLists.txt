@@ -15,8 +15,10 @@ eogs_add_test(MODULE util
   LIBS eogs_util)
 
 eogs_add_test(MODULE io
-  SRCS unit/io/scene_manifest_test.cc
-  LIBS eogs_io)
+  SRCS
+    unit/io/raster_io_test.cc
+    unit/io/scene_manifest_test.cc
+  LIBS eogs_io GDAL::GDAL)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
@@ -37,3 +39,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
   target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+
+eogs_add_test(MODULE eval
+  SRCS unit/eval/registration_test.cc unit/eval/dsm_metrics_test.cc
+       unit/eval/dsm_evaluation_test.cc
+  LIBS eogs_eval eogs_io GDAL::GDAL)
+
+# `eogs eval` as a user meets it: outputs, schema, exit codes and messages on bad input.
+eogs_add_test(MODULE eval_cli LABEL cli
+  SRCS cli/eval_cli_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)

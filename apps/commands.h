@@ -7,9 +7,11 @@
 
 namespace eogs::app {
 
+std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
+    MakeInfoCommand,
     MakeVersionCommand,
 };
 

@@ -15,10 +15,10 @@ eogs_add_test(MODULE util
   LIBS eogs_util)
 
 eogs_add_test(MODULE io
-  SRCS unit/io/scene_manifest_test.cc
-  LIBS eogs_io)
+  SRCS unit/io/scene_manifest_test.cc unit/io/image_info_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
-  SRCS cli/cli_test.cc
-  LIBS eogs_util)
+  SRCS cli/cli_test.cc cli/info_cli_test.cc
+  LIBS eogs_util GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include <cpl_string.h>
 #include <gdal_alg.h>
 #include <gdal_priv.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -264,6 +265,82 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
   }
   info.footprint = LocaliseCorners(info.rpc, info.width, info.height, info.warnings);
   return info;
+}
+
+std::string ImageInfoJson(const std::vector<ImageInfo>& infos) {
+  using nlohmann::json;
+  auto or_null = [](double v) { return std::isnan(v) ? json(nullptr) : json(v); };
+  json images = json::array();
+  for (const ImageInfo& info : infos) {
+    const camera::RpcCoefficients& r = info.rpc;
+    json rpc = {{"source", info.rpc_source},
+                {"file", info.rpc_file},
+                {"line_off", r.line_off},
+                {"samp_off", r.samp_off},
+                {"lat_off", r.lat_off},
+                {"long_off", r.long_off},
+                {"height_off", r.height_off},
+                {"line_scale", r.line_scale},
+                {"samp_scale", r.samp_scale},
+                {"lat_scale", r.lat_scale},
+                {"long_scale", r.long_scale},
+                {"height_scale", r.height_scale},
+                {"line_num_coeff", r.line_num},
+                {"line_den_coeff", r.line_den},
+                {"samp_num_coeff", r.samp_num},
+                {"samp_den_coeff", r.samp_den},
+                {"min_long", or_null(r.min_long)},
+                {"min_lat", or_null(r.min_lat)},
+                {"max_long", or_null(r.max_long)},
+                {"max_lat", or_null(r.max_lat)}};
+    json sun = nullptr;
+    if (info.sun) {
+      sun = {{"azimuth_deg", info.sun->angles.azimuth_deg},
+             {"elevation_deg", info.sun->angles.elevation_deg},
+             {"source", info.sun->angles.source},
+             {"file", info.sun->file}};
+    }
+    json time = nullptr;
+    if (info.acquisition_time) {
+      time = {{"utc", info.acquisition_time->iso8601},
+              {"source", info.acquisition_time->source},
+              {"file", info.acquisition_time->file}};
+    }
+    json corners = json::array();
+    for (const auto& c : info.footprint.lon_lat_deg) corners.push_back({c.x(), c.y()});
+    const PixelValidity& v = info.validity;
+    json validity = {{"scanned", v.scanned}};
+    if (v.scanned) {
+      validity.update({{"pixel_count", v.pixel_count},
+                       {"empty_count", v.empty_count},
+                       {"nonfinite_count", v.nonfinite_count},
+                       {"valid_fraction", v.valid_fraction()},
+                       {"nodata", v.nodata ? json(*v.nodata) : json(nullptr)},
+                       {"min_dn", v.min_dn},
+                       {"max_dn", v.max_dn}});
+    }
+    images.push_back(
+        {{"input", info.input},
+         {"path", info.path},
+         {"metadata_json", info.metadata_json.empty() ? json(nullptr) : json(info.metadata_json)},
+         {"driver", info.driver},
+         {"width", info.width},
+         {"height", info.height},
+         {"band_count", info.band_count},
+         {"data_type", info.data_type},
+         {"bit_depth", {{"bits", info.bit_depth.bits}, {"source", info.bit_depth.source}}},
+         {"rpc", rpc},
+         {"sun", sun},
+         {"acquisition_time", time},
+         {"footprint",
+          {{"method", info.footprint.method},
+           {"height_m", info.footprint.height_m},
+           {"lon_lat_deg", corners}}},
+         {"validity", validity},
+         {"warnings", info.warnings}});
+  }
+  json document = {{"schema_version", kImageInfoSchemaVersion}, {"images", images}};
+  return document.dump(2) + "\n";
 }
 
 ImagePixels ReadImagePixels(const std::string& path, const std::vector<int>& bands) {

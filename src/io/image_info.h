@@ -85,6 +85,10 @@ struct ImageInfo {
 // angles out of range, a malformed JSON. ConfigError for out-of-range command-line values.
 ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& options = {});
 
+// The `eogs info --json` document: {"schema_version": "1.0", "images": [one object per image]},
+// every RPC coefficient included (GDAL field names in lower case: line_off, line_num[20] ...).
+std::string ImageInfoJson(const std::vector<ImageInfo>& infos);
+
 struct ImagePixels {
   util::ImageF dn;  // [bands, H, W], raw digital numbers (no scaling)
   BitDepth bit_depth;

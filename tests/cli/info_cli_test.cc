@@ -43,7 +43,9 @@ TEST(InfoCli, JsonOnAllJax068ViewsMatchesGdalAndJsonSun) {
   EOGS_REQUIRE_JAX068();
   std::vector<std::string> args = {"info", "--json"};
   std::vector<fs::path> tiffs;
-  for (const auto& e : fs::directory_iterator(Jax068Dir() / "images")) tiffs.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(Jax068Dir() / "images")) {
+    if (e.path().extension() == ".tif") tiffs.push_back(e.path());
+  }
   std::sort(tiffs.begin(), tiffs.end());
   ASSERT_EQ(tiffs.size(), 19u);
   for (const auto& t : tiffs) args.push_back(t.string());
@@ -165,7 +167,8 @@ TEST(InfoCli, RasterWithoutRpcAndUnsupportedRpcFile) {
   TempDir tmp;
   MakeRaster(tmp / "plain.tif", 8, 8, 1);
   ExpectRejected({{(tmp / "plain.tif").string()},
-                  {"'" + (tmp / "plain.tif").string() + "' has no RPC (GDAL domain \"RPC\")",
+                  {std::string("'").append((tmp / "plain.tif").string()).append("' has no RPC"),
+                   "(GDAL domain \"RPC\")",
                    "put an .RPB or _RPC.TXT beside it"}},
                  tmp);
   const auto unsupported = RpcSamplesDir() / "rpc_unsupported.xml";

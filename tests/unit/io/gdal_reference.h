@@ -15,6 +15,14 @@
 
 namespace eogs::test {
 
+// The eogs binary registers GDAL's drivers in main(); test binaries do it here, once.
+class GdalEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override { GDALAllRegister(); }
+};
+inline ::testing::Environment* const kGdalEnvironment =
+    ::testing::AddGlobalTestEnvironment(new GdalEnvironment);
+
 // GDAL's RPC of `path` through GDALExtractRPCInfoV2 (independent of eogs' parser).
 inline GDALRPCInfoV2 GdalRpc(const std::filesystem::path& path) {
   GDALAllRegister();

@@ -52,6 +52,7 @@ TEST(ImageInfo, Jax068TiffsMatchGdalRpcAndJsonSun) {
   int count = 0;
   for (const auto& entry : fs::directory_iterator(Jax068Dir() / "images")) {
     const fs::path tif = entry.path();
+    if (tif.extension() != ".tif") continue;
     const io::ImageInfo info = io::ReadImageInfo(tif.string());
     SCOPED_TRACE(tif.string());
     EXPECT_EQ(info.rpc_source, io::kRpcSourceGeotiffTags);

@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,12 @@ through the RPC at its HEIGHT_OFF. Validity: every pixel is read (a truncated
 file is an error); a pixel is empty when all its bands are nodata (or 0).
 Exit codes: 0 ok, 2 bad input (the message names the file and the field).)";
 
+std::string Shown(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
 class InfoCommand : public Command {
  public:
   const char* Name() const override { return "info"; }
@@ -52,18 +59,23 @@ class InfoCommand : public Command {
     app.footer(kInfoHelp);
     app.add_option("IMAGE", inputs_, "Rasters or research-layout JSONs")->required();
     app.add_flag("--json", json_, "Print one JSON document (schema_version, images[])");
-    app.add_option("-o,--output", output_, "Write the JSON document to FILE (atomically)");
-    app.add_option("--sun-az", sun_az_, "Sun azimuth, degrees clockwise from north, [0, 360)");
-    app.add_option("--sun-el", sun_el_, "Sun elevation, degrees, (0, 90]");
+    app.add_option("-o,--output", output_, "Write the JSON document to FILE (atomically)")
+        ->type_name("FILE");
+    app.add_option("--sun-az", sun_az_, "Sun azimuth, degrees clockwise from north, [0, 360)")
+        ->type_name("DEG");
+    app.add_option("--sun-el", sun_el_, "Sun elevation, degrees, (0, 90]")->type_name("DEG");
     app.add_option("--rpc",
                    options_.rpc_file,
-                   "RPC file replacing the image's (.RPB, _RPC.TXT or JSON); one IMAGE only");
+                   "RPC file replacing the image's (.RPB, _RPC.TXT or JSON); one IMAGE only")
+        ->type_name("FILE");
     app.add_option("--metadata-json",
                    options_.metadata_json,
-                   "Research JSON of a raster IMAGE; one IMAGE only");
+                   "Research JSON of a raster IMAGE; one IMAGE only")
+        ->type_name("FILE");
     app.add_option("--metadata-dir",
                    options_.metadata_dir,
-                   "Folder of research JSONs named <image stem>.json");
+                   "Folder of research JSONs named <image stem>.json")
+        ->type_name("DIR");
     app.add_flag("--no-auto-metadata", no_auto_, "Do not look for a JSON beside the image");
   }
 
@@ -100,11 +112,11 @@ class InfoCommand : public Command {
     }
     if (sun_el_ && !(*sun_el_ > 0 && *sun_el_ <= 90)) {
       throw ConfigError("info: sun elevation out of range; expected (0, 90] degrees (--sun-el=" +
-                        std::to_string(*sun_el_) + ")");
+                        Shown(*sun_el_) + ")");
     }
     if (sun_az_ && !(*sun_az_ >= 0 && *sun_az_ < 360)) {
       throw ConfigError("info: sun azimuth out of range; expected [0, 360) degrees (--sun-az=" +
-                        std::to_string(*sun_az_) + ")");
+                        Shown(*sun_az_) + ")");
     }
     for (const auto& [flag, value] :
          {std::pair<const char*, const std::string*>{"--rpc", &options_.rpc_file},

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 namespace eogs::io {
 namespace {
@@ -23,6 +24,12 @@ namespace fs = std::filesystem;
 
 bool IsJsonPath(const std::string& path) {
   return EqualsIgnoringCase(fs::path(path).extension().string(), ".json");
+}
+
+std::string FormatDegrees(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
 }
 
 // Rows read per RasterIO call while scanning: bounded memory on large scenes.
@@ -236,7 +243,7 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
       throw ConfigError(std::string("info: sun angle out of range; expected ") +
                         (bad_el ? "an elevation in (0, 90]" : "an azimuth in [0, 360)") +
                         " degrees (" + (bad_el ? "sun_elevation_deg=" : "sun_azimuth_deg=") +
-                        std::to_string(bad_el ? el : az) + ")");
+                        FormatDegrees(bad_el ? el : az) + ")");
     }
     info.sun = SunReading{SunAngles{az, el, kSunSourceUser}, ""};
   } else if (auto own = ReadRasterSunAngles(info.path)) {

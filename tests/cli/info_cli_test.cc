@@ -122,6 +122,52 @@ TEST(InfoCli, OutputFileIsWrittenWhole) {
   const json doc = json::parse(ReadText(out));
   EXPECT_EQ(doc["images"][0]["rpc"]["source"], "json");
   EXPECT_EQ(doc["images"][0]["width"], 799);
+  const auto valid = ValidateAgainstSchema(out, "info.schema.json");
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+}
+
+TEST(InfoCli, SidecarAndJaxReportsValidateAgainstSchema) {
+  EOGS_REQUIRE_JAX068();
+  TempDir tmp;
+  MakeRaster(tmp / "dg.tif", 20, 20, 1, "UInt16", 1000);
+  fs::copy_file(RpcSamplesDir() / "md_dg.RPB", tmp / "dg.RPB");
+  const auto out = tmp / "info.json";
+  const auto r = RunEogs({"info",
+                          (tmp / "dg.tif").string(),
+                          (Jax068Dir() / "images" / "JAX_068_005_RGB.tif").string(),
+                          "-o",
+                          out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto valid = ValidateAgainstSchema(out, "info.schema.json");
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+  // The schema is strict: a report without its RPC fails.
+  json doc = json::parse(ReadText(out));
+  doc["images"][0]["rpc"].erase("line_off");
+  WriteText(tmp / "broken.json", doc.dump());
+  EXPECT_NE(ValidateAgainstSchema(tmp / "broken.json", "info.schema.json").exit_code, 0);
+}
+
+TEST(InfoCli, MetadataJsonAssociationRules) {
+  EOGS_REQUIRE_JAX068();
+  TempDir tmp;
+  const auto tif = (Jax068Dir() / "images" / "JAX_068_009_RGB.tif").string();
+  // No JSON: the TIFF has no sun angles; a warning says how to give them.
+  auto r = RunEogs({"info", "--json", "--no-auto-metadata", tif});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(json::parse(r.out)["images"][0]["sun"].is_null());
+  EXPECT_THAT(r.err, HasSubstr("--sun-az"));
+  // --metadata-dir picks <stem>.json there (here the bundle-adjusted folder: same sun angles).
+  r = RunEogs({"info", "--json", "--metadata-dir", (Jax068Dir() / "rpc_ba").string(), tif});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json image = json::parse(r.out)["images"][0];
+  EXPECT_THAT(image["metadata_json"].get<std::string>(), HasSubstr("rpc_ba"));
+  EXPECT_DOUBLE_EQ(image["sun"]["elevation_deg"].get<double>(), 36.0);
+  EXPECT_EQ(image["rpc"]["source"], "geotiff_rpc_tags");  // the raster's own RPC still wins
+  // A copy of the TIFF elsewhere has no JSON beside it.
+  fs::copy_file(tif, tmp / "JAX_068_009_RGB.tif");
+  r = RunEogs({"info", "--json", (tmp / "JAX_068_009_RGB.tif").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(json::parse(r.out)["images"][0]["metadata_json"].is_null());
 }
 
 // --- bad input: exit 2, one ERROR line naming the file and the field, no output file ---------

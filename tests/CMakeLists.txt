@@ -16,6 +16,7 @@ eogs_add_test(MODULE util
 
 eogs_add_test(MODULE io
   SRCS unit/io/scene_manifest_test.cc unit/io/image_info_test.cc
+    unit/io/metadata_text_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.

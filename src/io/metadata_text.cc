@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cstdlib>
 #include <regex>
 
@@ -14,7 +13,6 @@ std::optional<double> ParseDouble(const std::string& text) {
   const auto end = text.find_last_not_of(" \t\r\n\"");
   const std::string trimmed = text.substr(begin, end - begin + 1);
   char* stop = nullptr;
-  errno = 0;
   const double value = std::strtod(trimmed.c_str(), &stop);
   if (stop == trimmed.c_str() || *stop != '\0') return std::nullopt;
   return value;

@@ -120,20 +120,14 @@ bool HasSuffixIgnoringCase(const std::string& text, const std::string& suffix) {
          EqualsIgnoringCase(text.substr(text.size() - suffix.size()), suffix);
 }
 
-// Sidecars GDAL's metadata readers look for beside `raster` (GDALMDReaderDigitalGlobe and
-// GDALMDReaderRPC name patterns), with the source each would give.
-std::vector<std::pair<fs::path, const char*>> SidecarCandidates(const fs::path& raster) {
+// Sidecars GDAL's metadata readers look for beside `raster` (the name patterns of GDAL's
+// DigitalGlobe and RPC metadata readers).
+std::vector<fs::path> SidecarCandidates(const fs::path& raster) {
   const fs::path dir = raster.parent_path();
   const std::string stem = raster.stem().string();
-  std::vector<std::pair<fs::path, const char*>> candidates;
-  for (const char* ext : {".RPB", ".rpb"}) {
-    candidates.push_back({dir / (stem + ext), kRpcSourceRpbSidecar});
-  }
-  for (const char* suffix : {"_RPC.TXT", "_rpc.txt"}) {
-    candidates.push_back({dir / (stem + suffix), kRpcSourceRpcTxtSidecar});
-  }
-  for (const char* ext : {".XML", ".xml"}) {
-    candidates.push_back({dir / (stem + ext), kRpcSourceXmlSidecar});
+  std::vector<fs::path> candidates;
+  for (const char* suffix : {".RPB", ".rpb", "_RPC.TXT", "_rpc.txt", ".XML", ".xml"}) {
+    candidates.push_back(dir / (stem + suffix));
   }
   return candidates;
 }
@@ -261,7 +255,7 @@ RpcReading ReadRpcFile(const std::string& path) {
   // Try the reader the name asks for first, then the other one.
   std::vector<std::pair<std::string, const char*>> attempts = {
       {".RPB", kRpcSourceRpbSidecar}, {"_RPC.TXT", kRpcSourceRpcTxtSidecar}};
-  if (HasSuffixIgnoringCase(path, "_RPC.TXT") || HasSuffixIgnoringCase(path, ".TXT")) {
+  if (HasSuffixIgnoringCase(path, ".TXT")) {
     std::swap(attempts[0], attempts[1]);
   }
   for (const auto& [suffix, source] : attempts) {
@@ -278,7 +272,7 @@ RpcReading ReadRpcFile(const std::string& path) {
 
 void ThrowNoRpc(const std::string& raster_path) {
   std::string unread;
-  for (const auto& [candidate, source] : SidecarCandidates(raster_path)) {
+  for (const auto& candidate : SidecarCandidates(raster_path)) {
     std::error_code ec;
     if (fs::exists(candidate, ec)) {
       if (!unread.empty()) unread.append(", ");

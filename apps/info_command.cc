@@ -36,9 +36,10 @@ Priorities:
   Sun:  --sun-az/--sun-el > NITF USE00A TRE > DigitalGlobe .IMD/.XML sidecar > JSON.
   Time: NITF IDATIM > .IMD/.XML sidecar > JSON.
 Bit depth: 8 for Byte; for 16-bit data GDAL's NBITS, else NITF ABPP, else the data
-range (max DN <= 2047: 11 bits). Footprint: the outer image corners localised
+range (max DN <= 2047: 11 bits; 16 with --no-pixel-scan). Footprint: the outer image corners localised
 through the RPC at its HEIGHT_OFF. Validity: every pixel is read (a truncated
-file is an error); a pixel is empty when all its bands are nodata (or 0).
+file is an error; --no-pixel-scan reads only the first and last rows); a pixel
+is empty when all its bands are nodata (or 0).
 Exit codes: 0 ok, 2 bad input (the message names the file and the field).)";
 
 std::string Shown(double value) {
@@ -77,11 +78,15 @@ class InfoCommand : public Command {
                    "Folder of research JSONs named <image stem>.json")
         ->type_name("DIR");
     app.add_flag("--no-auto-metadata", no_auto_, "Do not look for a JSON beside the image");
+    app.add_flag("--no-pixel-scan",
+                 no_scan_,
+                 "Read only the first and last rows (fast on large images; no validity counts)");
   }
 
   int Run(const GlobalOptions& global) override {
     CheckArguments();
     options_.auto_metadata_json = !no_auto_;
+    options_.scan_pixels = !no_scan_;
     options_.sun_azimuth_deg = sun_az_;
     options_.sun_elevation_deg = sun_el_;
     std::vector<io::ImageInfo> infos;
@@ -202,6 +207,7 @@ class InfoCommand : public Command {
   std::vector<std::string> inputs_;
   bool json_ = false;
   bool no_auto_ = false;
+  bool no_scan_ = false;
   std::string output_;
   std::optional<double> sun_az_;
   std::optional<double> sun_el_;

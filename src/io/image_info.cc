@@ -97,6 +97,35 @@ PixelValidity ScanPixels(GDALDataset& dataset, const std::string& path) {
   return validity;
 }
 
+// Without a full scan, the first and last rows are still read: a truncated file fails there.
+void ReadEdgeRows(GDALDataset& dataset, const std::string& path) {
+  const int width = dataset.GetRasterXSize();
+  const int bands = dataset.GetRasterCount();
+  std::vector<float> row(static_cast<std::size_t>(width) * bands);
+  ScopedGdalErrorCapture capture;
+  for (const int y : {0, dataset.GetRasterYSize() - 1}) {
+    if (dataset.RasterIO(GF_Read,
+                         0,
+                         y,
+                         width,
+                         1,
+                         row.data(),
+                         width,
+                         1,
+                         GDT_Float32,
+                         bands,
+                         nullptr,
+                         0,
+                         0,
+                         0,
+                         nullptr) != CE_None) {
+      throw InputError("io: cannot read the pixels of '" + path +
+                       "'; expected a complete raster, the file may be truncated (rows=" +
+                       std::to_string(y) + ", GDAL: " + capture.last_error() + ") [" + path + "]");
+    }
+  }
+}
+
 // 8 for Byte; for 16-bit storage the declared depth (GDAL NBITS, else the NITF ABPP), else the
 // data range (max DN <= 2047: 11 bits, the WorldView-3 depth); otherwise the storage size.
 BitDepth DetectBitDepth(GDALDataset& dataset, std::optional<double> max_dn) {
@@ -258,7 +287,11 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
     info.acquisition_time = AcquisitionTime{*json->acquisition_time, kSunSourceJson, json->path};
   }
 
-  if (options.scan_pixels) info.validity = ScanPixels(*dataset, info.path);
+  if (options.scan_pixels) {
+    info.validity = ScanPixels(*dataset, info.path);
+  } else {
+    ReadEdgeRows(*dataset, info.path);
+  }
   info.bit_depth = DetectBitDepth(
       *dataset, info.validity.scanned ? std::optional<double>(info.validity.max_dn) : std::nullopt);
 

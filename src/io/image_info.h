@@ -31,7 +31,9 @@ struct ImageInfoOptions {
   bool auto_metadata_json = true;  // look for the JSON beside the image or in ../rpc_raw/
   std::optional<double> sun_azimuth_deg;    // command-line override, [0, 360)
   std::optional<double> sun_elevation_deg;  // command-line override, (0, 90]
-  bool scan_pixels = true;  // read every pixel for validity (detects truncated files)
+  // Read every pixel for validity (detects any truncation); false reads only the first and last
+  // rows (a file cut short fails there) and leaves `validity.scanned` false.
+  bool scan_pixels = true;
 };
 
 struct BitDepth {

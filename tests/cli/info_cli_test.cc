@@ -206,6 +206,9 @@ TEST(InfoCli, MissingFileNotARasterAndTruncatedFile) {
   ExpectRejected({{(tmp / "absent.tif").string()}, {"absent.tif", "no such file"}}, tmp);
   ExpectRejected({{(tmp / "notes.tif").string()}, {"notes.tif", "as a raster"}}, tmp);
   ExpectRejected({{(tmp / "half.tif").string()}, {"half.tif", "truncated", "rows="}}, tmp);
+  ExpectRejected(
+      {{"--no-pixel-scan", (tmp / "half.tif").string()}, {"half.tif", "truncated", "rows=814"}},
+      tmp);
 }
 
 TEST(InfoCli, RasterWithoutRpcAndUnsupportedRpcFile) {

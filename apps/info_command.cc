@@ -36,10 +36,10 @@ Priorities:
   Sun:  --sun-az/--sun-el > NITF USE00A TRE > DigitalGlobe .IMD/.XML sidecar > JSON.
   Time: NITF IDATIM > .IMD/.XML sidecar > JSON.
 Bit depth: 8 for Byte; for 16-bit data GDAL's NBITS, else NITF ABPP, else the data
-range (max DN <= 2047: 11 bits; 16 with --no-pixel-scan). Footprint: the outer image corners localised
-through the RPC at its HEIGHT_OFF. Validity: every pixel is read (a truncated
-file is an error; --no-pixel-scan reads only the first and last rows); a pixel
-is empty when all its bands are nodata (or 0).
+range (max DN <= 2047: 11 bits; 16 with --no-pixel-scan).
+Footprint: the outer image corners localised through the RPC at its HEIGHT_OFF.
+Validity: every pixel is read (a truncated file is an error; --no-pixel-scan reads
+only the first and last rows); a pixel is empty when all its bands are nodata (or 0).
 Exit codes: 0 ok, 2 bad input (the message names the file and the field).)";
 
 std::string Shown(double value) {

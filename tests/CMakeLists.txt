@@ -16,14 +16,16 @@ eogs_add_test(MODULE util
 
 eogs_add_test(MODULE io
   SRCS
+    unit/io/image_info_test.cc
+    unit/io/metadata_text_test.cc
     unit/io/raster_io_test.cc
     unit/io/scene_manifest_test.cc
-  LIBS eogs_io GDAL::GDAL)
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
-  SRCS cli/cli_test.cc
-  LIBS eogs_util)
+  SRCS cli/cli_test.cc cli/info_cli_test.cc
+  LIBS eogs_util GDAL::GDAL nlohmann_json::nlohmann_json)
 
 eogs_add_test(MODULE camera
   SRCS unit/camera/jax_views.cc

@@ -14,6 +14,11 @@ eogs_add_test(MODULE util
   SRCS unit/util/parallel_test.cc unit/util/check_test.cc
   LIBS eogs_util)
 
+eogs_add_test(MODULE splat
+  SRCS unit/splat/gaussian_model_test.cc unit/splat/rasterizer_test.cc
+       unit/splat/bilinear_sampler_test.cc
+  LIBS eogs_splat)
+
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc

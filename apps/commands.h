@@ -8,9 +8,11 @@
 namespace eogs::app {
 
 std::unique_ptr<Command> MakeVersionCommand();
+std::unique_ptr<Command> MakeBenchCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeVersionCommand,
+    MakeBenchCommand,
 };
 
 }  // namespace eogs::app

@@ -3,6 +3,9 @@
 #if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>
 #define EOGS_SPLAT_AVX2 1
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#define EOGS_SPLAT_AVX512 1
+#endif
 #endif
 
 #include "splat/pixel_coords.h"
@@ -57,6 +60,7 @@ struct RenderState::Impl {
   std::vector<std::int64_t> tile_contributions;  // [tiles]
   mutable std::vector<float> pair_grads;         // [pairs, slot] backward scratch
   std::vector<std::uint64_t> sort_keys, sort_scratch;  // radix sort scratch
+  std::vector<float> altitude;                         // [N] scratch
 };
 
 RenderState::RenderState() : impl_(std::make_unique<Impl>()) {}
@@ -297,6 +301,27 @@ void BackwardTileScalar(const BackwardJob& job, int tile) {
 
 #ifdef EOGS_SPLAT_AVX2
 
+// Entries are visited in list order but their Gaussians (and gradient slots) are scattered:
+// fetch them this many entries ahead to hide the memory latency.
+constexpr std::uint32_t kPrefetchDistance = 8;
+
+inline void Prefetch(const void* address) {
+  _mm_prefetch(static_cast<const char*>(address), _MM_HINT_T0);
+}
+
+inline void PrefetchForward(const RenderState::Impl& st, std::uint32_t e, std::uint32_t end) {
+  if (e + kPrefetchDistance < end) Prefetch(&st.splats[st.entries[e + kPrefetchDistance].gaussian]);
+}
+
+// A tile's list (about a hundred entries) fits in L1: fetch all its Gaussians and slots first.
+inline void PrefetchBackward(const BackwardJob& job, std::uint32_t begin, std::uint32_t end) {
+  const RenderState::Impl& st = *job.state;
+  for (std::uint32_t e = begin; e < end; ++e) {
+    Prefetch(&st.splats[st.entries[e].gaussian]);
+    Prefetch(job.pair_grads + static_cast<std::size_t>(st.entries[e].pair) * job.slot_size);
+  }
+}
+
 // exp(x) for x ≤ 0 (Cephes expf scheme: x = n·ln2 + r, |r| ≤ ln2/2, degree-6 polynomial for e^r;
 // relative error about 2e-7).
 inline __m256 ExpAvx2(__m256 x) {
@@ -376,6 +401,7 @@ void ForwardTileAvx2(const TileJob& job, int tile) {
   const __m256 min_t = _mm256_set1_ps(static_cast<float>(kMinTransmittance));
   const __m256 one = _mm256_set1_ps(1.0f);
   for (std::uint32_t e = begin; e < end && rows_alive > 0; ++e) {
+    PrefetchForward(st, e, end);
     const Splat2D& s = st.splats[st.entries[e].gaussian];
     const int r0 = std::max(s.y_min - y0, 0), r1 = std::min(s.y_max - y0, kTs - 1);
     const __m256 dx = _mm256_sub_ps(xs, _mm256_set1_ps(s.mean_x));
@@ -469,6 +495,7 @@ void BackwardTileAvx2(const BackwardJob& job, int tile) {
   }
   const __m256 one = _mm256_set1_ps(1.0f);
   const __m256 max_alpha = _mm256_set1_ps(static_cast<float>(kMaxAlpha));
+  PrefetchBackward(job, begin, begin + max_composited);
   for (std::uint32_t e = begin + max_composited; e-- > begin;) {
     const Splat2D& s = st.splats[st.entries[e].gaussian];
     const int r0 = std::max(s.y_min - y0, 0), r1 = std::min(s.y_max - y0, kTs - 1);
@@ -531,12 +558,278 @@ void BackwardTileAvx2(const BackwardJob& job, int tile) {
 
 #endif  // EOGS_SPLAT_AVX2
 
+#ifdef EOGS_SPLAT_AVX512
+
+// AVX-512 variants of the AVX2 kernels above: one instruction covers two tile rows (16 lanes,
+// lane i = pixel (2p + i/8, i%8) of row pair p), decisions use mask registers.
+inline __m512 ExpAvx512(__m512 x) {
+  x = _mm512_max_ps(x, _mm512_set1_ps(-87.0f));
+  const __m512 n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
+                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x);
+  r = _mm512_fnmadd_ps(n, _mm512_set1_ps(-2.12194440e-4f), r);
+  __m512 p = _mm512_set1_ps(1.9875691500e-4f);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.3981999507e-3f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(8.3334519073e-3f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(4.1665795894e-2f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.6666665459e-1f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(5.0000001201e-1f));
+  const __m512 y = _mm512_add_ps(_mm512_fmadd_ps(p, _mm512_mul_ps(r, r), r), _mm512_set1_ps(1.0f));
+  return _mm512_scalef_ps(y, n);
+}
+
+struct PairEval {
+  __m512 dx, dy, q, gauss, alpha;
+  __mmask16 mask;
+};
+
+// The same instructions in forward and backward, so both take the same decisions.
+inline PairEval EvalPair(const Splat2D& s, __m512 dx, __m512 dy, __mmask16 active) {
+  PairEval r;
+  r.dx = dx;
+  r.dy = dy;
+  const __m512 two_b_dy = _mm512_mul_ps(_mm512_set1_ps(2.0f * s.conic_b), dy);
+  const __m512 c_dy2 = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(s.conic_c), dy), dy);
+  r.q = _mm512_fmadd_ps(dx, _mm512_fmadd_ps(_mm512_set1_ps(s.conic_a), dx, two_b_dy), c_dy2);
+  r.mask = _mm512_mask_cmp_ps_mask(active, r.q, _mm512_set1_ps(s.q_cut), _CMP_LE_OQ);
+  return r;
+}
+
+inline void FinishAlpha512(const Splat2D& s, PairEval* r) {
+  r->gauss = ExpAvx512(_mm512_mul_ps(_mm512_set1_ps(-0.5f), r->q));
+  r->alpha = _mm512_min_ps(_mm512_set1_ps(static_cast<float>(kMaxAlpha)),
+                           _mm512_mul_ps(_mm512_set1_ps(s.opacity), r->gauss));
+  r->mask = _mm512_mask_cmp_ps_mask(
+      r->mask, r->alpha, _mm512_set1_ps(static_cast<float>(kMinAlpha)), _CMP_GE_OQ);
+}
+
+constexpr int kPairs = 4;  // row pairs per 8×8 tile
+
+inline __m512 LaneColumn() {
+  return _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
+}
+inline __m512 LaneRow() { return _mm512_setr_ps(0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1); }
+
+// Loads rows 2p and 2p+1 (nx valid columns each, rows below `height` only) of a plane.
+inline __m512 LoadPair(const float* plane, int width, int height, int x0, int y, int nx) {
+  alignas(64) float buf[16] = {};
+  if (plane != nullptr) {
+    for (int k = 0; k < 2; ++k) {
+      if (y + k < height) {
+        std::memcpy(buf + 8 * k, plane + static_cast<std::size_t>(y + k) * width + x0, 4 * nx);
+      }
+    }
+  }
+  return _mm512_load_ps(buf);
+}
+
+inline void StorePair(__m512 v, float* plane, int width, int height, int x0, int y, int nx) {
+  alignas(64) float buf[16];
+  _mm512_store_ps(buf, v);
+  for (int k = 0; k < 2; ++k) {
+    if (y + k < height) {
+      std::memcpy(plane + static_cast<std::size_t>(y + k) * width + x0, buf + 8 * k, 4 * nx);
+    }
+  }
+}
+
+template <int NC>
+void ForwardTileAvx512(const TileJob& job, int tile) {
+  const RenderState::Impl& st = *job.state;
+  constexpr int kTs = 8;
+  const int x0 = (tile % st.tiles_x) * kTs, y0 = (tile / st.tiles_x) * kTs;
+  const std::uint32_t begin = st.tile_begin[tile], end = st.tile_begin[tile + 1];
+  const __m512 xs = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(x0)), LaneColumn());
+  const __m512 lane_row = LaneRow();
+  const int nx = std::min(kTs, st.width - x0);
+  const __mmask16 cols = static_cast<__mmask16>(((1u << nx) - 1) * 0x0101u);
+  __m512 t[kPairs], acc[NC][kPairs];
+  __m512i last[kPairs];
+  __mmask16 active[kPairs];
+  int pairs_alive = 0;
+  for (int p = 0; p < kPairs; ++p) {
+    t[p] = _mm512_set1_ps(1.0f);
+    for (int c = 0; c < NC; ++c) acc[c][p] = _mm512_setzero_ps();
+    last[p] = _mm512_setzero_si512();
+    const int y = y0 + 2 * p;
+    active[p] =
+        y + 1 < st.height ? cols : (y < st.height ? static_cast<__mmask16>(cols & 0xFF) : 0);
+    pairs_alive += active[p] != 0;
+  }
+  std::int64_t count = 0;
+  const __m512 min_t = _mm512_set1_ps(static_cast<float>(kMinTransmittance));
+  const __m512 one = _mm512_set1_ps(1.0f);
+  for (std::uint32_t e = begin; e < end && pairs_alive > 0; ++e) {
+    PrefetchForward(st, e, end);
+    const Splat2D& s = st.splats[st.entries[e].gaussian];
+    const int p0 = std::max(s.y_min - y0, 0) / 2, p1 = std::min(s.y_max - y0, kTs - 1) / 2;
+    const __m512 dx = _mm512_sub_ps(xs, _mm512_set1_ps(s.mean_x));
+    const __m512i index = _mm512_set1_epi32(static_cast<int>(e - begin + 1));
+    for (int p = p0; p <= p1; ++p) {
+      if (active[p] == 0) continue;
+      const __m512 dy =
+          _mm512_add_ps(_mm512_set1_ps(static_cast<float>(y0 + 2 * p) - s.mean_y), lane_row);
+      PairEval ev = EvalPair(s, dx, dy, active[p]);
+      if (ev.mask == 0) continue;
+      FinishAlpha512(s, &ev);
+      const __m512 next_t = _mm512_mul_ps(t[p], _mm512_sub_ps(one, ev.alpha));
+      const __mmask16 stop = _mm512_mask_cmp_ps_mask(ev.mask, next_t, min_t, _CMP_LT_OQ);
+      const __mmask16 take = static_cast<__mmask16>(ev.mask & ~stop);
+      if (take != 0) {
+        const __m512 weight = _mm512_mul_ps(ev.alpha, t[p]);
+        for (int c = 0; c < NC; ++c) {
+          acc[c][p] = _mm512_mask3_fmadd_ps(_mm512_set1_ps(s.channel[c]), weight, acc[c][p], take);
+        }
+        t[p] = _mm512_mask_blend_ps(take, t[p], next_t);
+        last[p] = _mm512_mask_blend_epi32(take, last[p], index);
+        count += std::popcount(static_cast<unsigned>(take));
+      }
+      if (stop != 0) {
+        active[p] = static_cast<__mmask16>(active[p] & ~stop);
+        if (active[p] == 0) --pairs_alive;
+      }
+    }
+  }
+  float* final_t = const_cast<float*>(st.final_transmittance.data()) +
+                   static_cast<std::size_t>(tile) * kTs * kTs;
+  std::uint32_t* composited = const_cast<std::uint32_t*>(st.num_composited.data()) +
+                              static_cast<std::size_t>(tile) * kTs * kTs;
+  for (int p = 0; p < kPairs; ++p) {
+    _mm512_storeu_ps(final_t + 16 * p, t[p]);
+    _mm512_storeu_si512(composited + 16 * p, last[p]);
+    const int y = y0 + 2 * p;
+    if (y >= st.height) continue;
+    for (int c = 0; c < NC; ++c) {
+      StorePair(_mm512_fmadd_ps(t[p], _mm512_set1_ps(job.background[c]), acc[c][p]),
+                job.out_channels[c],
+                st.width,
+                st.height,
+                x0,
+                y,
+                nx);
+    }
+    StorePair(_mm512_sub_ps(one, t[p]), job.out_opacity, st.width, st.height, x0, y, nx);
+  }
+  job.contributions[tile] = count;
+}
+
+template <int NC>
+void BackwardTileAvx512(const BackwardJob& job, int tile) {
+  const RenderState::Impl& st = *job.state;
+  constexpr int kTs = 8;
+  const int x0 = (tile % st.tiles_x) * kTs, y0 = (tile / st.tiles_x) * kTs;
+  const std::uint32_t begin = st.tile_begin[tile], end = st.tile_begin[tile + 1];
+  const float* final_t_tile =
+      st.final_transmittance.data() + static_cast<std::size_t>(tile) * kTs * kTs;
+  const std::uint32_t* composited_tile =
+      st.num_composited.data() + static_cast<std::size_t>(tile) * kTs * kTs;
+  const __m512 xs = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(x0)), LaneColumn());
+  const __m512 lane_row = LaneRow();
+  const int nx = std::min(kTs, st.width - x0);
+  __m512 t[kPairs], suffix[NC][kPairs], dL_dc[NC][kPairs];
+  __m512 minus_dL_do_t[kPairs];  // −dL/dO·T_final
+  __m512i composited[kPairs];
+  std::uint32_t max_composited = 0;
+  for (int p = 0; p < kPairs; ++p) {
+    t[p] = _mm512_loadu_ps(final_t_tile + 16 * p);
+    composited[p] = _mm512_loadu_si512(composited_tile + 16 * p);
+    for (int i = 0; i < 16; ++i) {
+      max_composited = std::max(max_composited, composited_tile[16 * p + i]);
+    }
+    const int y = y0 + 2 * p;
+    for (int c = 0; c < NC; ++c) {
+      suffix[c][p] = _mm512_mul_ps(t[p], _mm512_set1_ps(job.background[c]));
+      dL_dc[c][p] = LoadPair(job.dL_dchannel[c], st.width, st.height, x0, y, nx);
+    }
+    minus_dL_do_t[p] = _mm512_mul_ps(LoadPair(job.dL_dopacity, st.width, st.height, x0, y, nx),
+                                     _mm512_sub_ps(_mm512_setzero_ps(), t[p]));
+  }
+  const int slot_size = job.slot_size;
+  for (std::uint32_t e = begin + max_composited; e < end; ++e) {
+    std::fill_n(
+        job.pair_grads + static_cast<std::size_t>(st.entries[e].pair) * slot_size, slot_size, 0.0f);
+  }
+  const __m512 one = _mm512_set1_ps(1.0f);
+  const __m512 max_alpha = _mm512_set1_ps(static_cast<float>(kMaxAlpha));
+  PrefetchBackward(job, begin, begin + max_composited);
+  for (std::uint32_t e = begin + max_composited; e-- > begin;) {
+    const Splat2D& s = st.splats[st.entries[e].gaussian];
+    const int p0 = std::max(s.y_min - y0, 0) / 2, p1 = std::min(s.y_max - y0, kTs - 1) / 2;
+    const __m512 dx = _mm512_sub_ps(xs, _mm512_set1_ps(s.mean_x));
+    const __m512i index = _mm512_set1_epi32(static_cast<int>(e - begin));
+    __m512 g_mx = _mm512_setzero_ps(), g_my = g_mx, g_a = g_mx, g_b = g_mx, g_c = g_mx, g_o = g_mx,
+           g_ch[NC];
+    for (int c = 0; c < NC; ++c) g_ch[c] = _mm512_setzero_ps();
+    const __m512 opacity = _mm512_set1_ps(s.opacity);
+    for (int p = p0; p <= p1; ++p) {
+      // Only pixels whose composited prefix includes this entry.
+      const __mmask16 in_prefix = _mm512_cmpgt_epu32_mask(composited[p], index);
+      if (in_prefix == 0) continue;
+      const __m512 dy =
+          _mm512_add_ps(_mm512_set1_ps(static_cast<float>(y0 + 2 * p) - s.mean_y), lane_row);
+      PairEval ev = EvalPair(s, dx, dy, in_prefix);
+      if (ev.mask == 0) continue;
+      FinishAlpha512(s, &ev);
+      if (ev.mask == 0) continue;
+      const __mmask16 m = ev.mask;
+      const __m512 one_minus = _mm512_sub_ps(one, ev.alpha);
+      const __m512 inv_one_minus = _mm512_div_ps(one, one_minus);
+      const __m512 t_k = _mm512_mul_ps(t[p], inv_one_minus);
+      const __m512 weight = _mm512_maskz_mul_ps(m, ev.alpha, t_k);
+      __m512 dot_f = _mm512_setzero_ps(), dot_s = minus_dL_do_t[p];
+      for (int c = 0; c < NC; ++c) {
+        const __m512 f = _mm512_set1_ps(s.channel[c]);
+        dot_f = _mm512_fmadd_ps(dL_dc[c][p], f, dot_f);
+        dot_s = _mm512_fmadd_ps(dL_dc[c][p], suffix[c][p], dot_s);
+        g_ch[c] = _mm512_fmadd_ps(weight, dL_dc[c][p], g_ch[c]);
+        suffix[c][p] = _mm512_fmadd_ps(f, weight, suffix[c][p]);
+      }
+      // dL/dα_k = T_k·Σ_c dL/dC_c·f_c − (Σ_c dL/dC_c·suffix_c − dL/dO·T_final)/(1−α_k).
+      const __m512 dL_dalpha = _mm512_fnmadd_ps(dot_s, inv_one_minus, _mm512_mul_ps(t_k, dot_f));
+      t[p] = _mm512_mask_blend_ps(m, t[p], t_k);
+      const __mmask16 grad_mask =
+          _mm512_mask_cmp_ps_mask(m, _mm512_mul_ps(opacity, ev.gauss), max_alpha, _CMP_LT_OQ);
+      const __m512 dL_dalpha_m = _mm512_maskz_mov_ps(grad_mask, dL_dalpha);
+      g_o = _mm512_fmadd_ps(dL_dalpha_m, ev.gauss, g_o);
+      const __m512 dL_dq =
+          _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-0.5f), ev.alpha), dL_dalpha_m);
+      // q = a·dx² + 2b·dx·dy + c·dy², dx = x − mean_x.
+      const __m512 dq_dx_half = _mm512_fmadd_ps(
+          _mm512_set1_ps(s.conic_a), ev.dx, _mm512_mul_ps(_mm512_set1_ps(s.conic_b), ev.dy));
+      const __m512 dq_dy_half = _mm512_fmadd_ps(
+          _mm512_set1_ps(s.conic_b), ev.dx, _mm512_mul_ps(_mm512_set1_ps(s.conic_c), ev.dy));
+      g_mx = _mm512_fnmadd_ps(dL_dq, dq_dx_half, g_mx);
+      g_my = _mm512_fnmadd_ps(dL_dq, dq_dy_half, g_my);
+      const __m512 dL_dq_dx = _mm512_mul_ps(dL_dq, ev.dx);
+      g_a = _mm512_fmadd_ps(dL_dq_dx, ev.dx, g_a);
+      g_b = _mm512_fmadd_ps(dL_dq_dx, ev.dy, g_b);
+      g_c = _mm512_fmadd_ps(_mm512_mul_ps(dL_dq, ev.dy), ev.dy, g_c);
+    }
+    float* slot = job.pair_grads + static_cast<std::size_t>(st.entries[e].pair) * slot_size;
+    slot[kSlotMeanX] = 2.0f * _mm512_reduce_add_ps(g_mx);
+    slot[kSlotMeanX + 1] = 2.0f * _mm512_reduce_add_ps(g_my);
+    slot[kSlotConicA] = _mm512_reduce_add_ps(g_a);
+    slot[kSlotConicA + 1] = 2.0f * _mm512_reduce_add_ps(g_b);
+    slot[kSlotConicA + 2] = _mm512_reduce_add_ps(g_c);
+    slot[kSlotOpacity] = _mm512_reduce_add_ps(g_o);
+    for (int c = 0; c < NC; ++c) slot[kSlotChannels + c] = _mm512_reduce_add_ps(g_ch[c]);
+  }
+}
+
+#endif  // EOGS_SPLAT_AVX512
+
 using ForwardFn = void (*)(const TileJob&, int);
 using BackwardFn = void (*)(const BackwardJob&, int);
 
 template <int NC>
 void PickKernels(RasterKernel kernel, ForwardFn* forward, BackwardFn* backward) {
-#ifdef EOGS_SPLAT_AVX2
+#ifdef EOGS_SPLAT_AVX512
+  if (kernel == RasterKernel::kVectorized) {
+    *forward = ForwardTileAvx512<NC>;
+    *backward = BackwardTileAvx512<NC>;
+    return;
+  }
+#elif defined(EOGS_SPLAT_AVX2)
   if (kernel == RasterKernel::kVectorized) {
     *forward = ForwardTileAvx2<NC>;
     *backward = BackwardTileAvx2<NC>;
@@ -576,7 +869,17 @@ RenderOutput RasterizeForward(const GaussianModel& model,
                               const camera::AffineCamera& camera,
                               const RenderSettings& settings,
                               RenderState* state) {
-  EOGS_CHECK(state != nullptr);
+  RenderOutput out;
+  RasterizeForward(model, camera, settings, state, &out);
+  return out;
+}
+
+void RasterizeForward(const GaussianModel& model,
+                      const camera::AffineCamera& camera,
+                      const RenderSettings& settings,
+                      RenderState* state,
+                      RenderOutput* output) {
+  EOGS_CHECK(state != nullptr && output != nullptr);
   model.CheckShapes();
   settings.Check(model.feature_dim);
   EOGS_CHECK(camera.width > 0 && camera.height > 0)
@@ -597,7 +900,8 @@ RenderOutput RasterizeForward(const GaussianModel& model,
   // 1. Project every Gaussian, bound its support, count its tiles.
   st.splats.resize(n);
   st.tile_box.resize(4 * n);
-  std::vector<float> altitude(n);
+  std::vector<float>& altitude = st.altitude;
+  altitude.resize(n);
   const Matrix23d jacobian = ScreenJacobian(camera);
   util::ParallelFor(n, kGaussianGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t g = begin; g < end; ++g) {
@@ -692,10 +996,18 @@ RenderOutput RasterizeForward(const GaussianModel& model,
   }
 
   // 4. Composite every tile.
-  RenderOutput out;
-  out.features = util::ImageF(d, st.height, st.width);
-  out.altitude_m = util::ImageF(1, st.height, st.width);
-  out.opacity = util::ImageF(1, st.height, st.width);
+  RenderOutput& out = *output;
+  // Every pixel is written below: reuse the caller's buffers when their shapes match.
+  auto reshape = [&](util::ImageF* image, int channels) {
+    if (image->channels() != channels || image->height() != st.height ||
+        image->width() != st.width) {
+      *image = util::ImageF(channels, st.height, st.width);
+    }
+  };
+  reshape(&out.features, d);
+  reshape(&out.altitude_m, 1);
+  reshape(&out.opacity, 1);
+  out.num_contributions = 0;
   const std::size_t tile_pixels = static_cast<std::size_t>(ts) * ts;
   st.final_transmittance.resize(num_tiles * tile_pixels);
   st.num_composited.resize(num_tiles * tile_pixels);
@@ -714,7 +1026,6 @@ RenderOutput RasterizeForward(const GaussianModel& model,
   });
   for (std::int64_t c : st.tile_contributions) out.num_contributions += c;
   out.num_tile_pairs = num_pairs;
-  return out;
 }
 
 void RasterizeBackward(const GaussianModel& model,

@@ -103,6 +103,14 @@ RenderOutput RasterizeForward(const GaussianModel& model,
                               const RenderSettings& settings,
                               RenderState* state);
 
+// The same, writing into *output and reusing its image buffers when their shapes match (saves
+// the allocation and page faults of a fresh 800×800×5 output per call).
+void RasterizeForward(const GaussianModel& model,
+                      const camera::AffineCamera& camera,
+                      const RenderSettings& settings,
+                      RenderState* state,
+                      RenderOutput* output);
+
 // Backward of the RasterizeForward call that filled `state` (same model, camera, settings).
 // Adds dL/d(parameters) into *grads (shaped like the model, e.g. GaussianGrads::ZerosLike)
 // and dL/d(b_u, b_v) into *camera_grads (may be null). Deterministic: the result does not

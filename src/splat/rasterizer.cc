@@ -68,6 +68,25 @@ RenderState::~RenderState() = default;
 RenderState::RenderState(RenderState&&) noexcept = default;
 RenderState& RenderState::operator=(RenderState&&) noexcept = default;
 
+bool RasterKernelAvailable(RasterKernel kernel) {
+  switch (kernel) {
+    case RasterKernel::kAvx512:
+#ifdef EOGS_SPLAT_AVX512
+      return true;
+#else
+      return false;
+#endif
+    case RasterKernel::kAvx2:
+#ifdef EOGS_SPLAT_AVX2
+      return true;
+#else
+      return false;
+#endif
+    default:
+      return true;
+  }
+}
+
 void RenderSettings::Check(int feature_dim) const {
   if (feature_dim < 1 || feature_dim > kMaxFeatureDim) {
     throw ConfigError("splat: feature dimension must be in [1, " + std::to_string(kMaxFeatureDim) +
@@ -82,9 +101,13 @@ void RenderSettings::Check(int feature_dim) const {
     throw ConfigError("splat: tile_size must be 8 or 16 (tile_size=" + std::to_string(tile_size) +
                       ")");
   }
-  if (kernel == RasterKernel::kVectorized && tile_size != 8) {
-    throw ConfigError("splat: the vectorized kernel needs tile_size 8 (tile_size=" +
+  if (kernel != RasterKernel::kScalar && tile_size != 8) {
+    throw ConfigError("splat: the vectorized kernels need tile_size 8 (tile_size=" +
                       std::to_string(tile_size) + ")");
+  }
+  if (!RasterKernelAvailable(kernel)) {
+    throw ConfigError("splat: this build has no such vectorized kernel (kernel=" +
+                      std::to_string(static_cast<int>(kernel)) + "); use kVectorized");
   }
 }
 
@@ -824,19 +847,20 @@ using BackwardFn = void (*)(const BackwardJob&, int);
 template <int NC>
 void PickKernels(RasterKernel kernel, ForwardFn* forward, BackwardFn* backward) {
 #ifdef EOGS_SPLAT_AVX512
-  if (kernel == RasterKernel::kVectorized) {
+  if (kernel == RasterKernel::kVectorized || kernel == RasterKernel::kAvx512) {
     *forward = ForwardTileAvx512<NC>;
     *backward = BackwardTileAvx512<NC>;
     return;
   }
-#elif defined(EOGS_SPLAT_AVX2)
-  if (kernel == RasterKernel::kVectorized) {
+#endif
+#ifdef EOGS_SPLAT_AVX2
+  if (kernel == RasterKernel::kVectorized || kernel == RasterKernel::kAvx2) {
     *forward = ForwardTileAvx2<NC>;
     *backward = BackwardTileAvx2<NC>;
     return;
   }
 #endif
-  (void)kernel;
+  EOGS_CHECK(kernel == RasterKernel::kScalar || kernel == RasterKernel::kVectorized);
   *forward = ForwardTileScalar<NC>;
   *backward = BackwardTileScalar<NC>;
 }

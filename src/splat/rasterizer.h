@@ -32,13 +32,17 @@ inline constexpr double kMinTransmittance = 1e-4;  // a pixel stops before T wou
 inline constexpr double kMaxMahalanobisSq = 9.0;   // 3σ support
 inline constexpr int kMaxFeatureDim = 6;           // d ≤ 6
 
-// Inner-loop implementation. Both give the same image up to float round-off.
+// Inner-loop implementation. All give the same image up to float round-off.
 enum class RasterKernel {
-  kVectorized,  // 8×8 tiles, AVX2 (8 pixels of a tile row per instruction); needs tile_size 8.
-                // Falls back to kScalar where the build has no AVX2.
+  kVectorized,  // the widest available of kAvx512 and kAvx2, else kScalar
+  kAvx512,      // 8×8 tiles, two tile rows (16 pixels) per instruction
+  kAvx2,        // 8×8 tiles, one tile row (8 pixels) per instruction
   kScalar,      // straightforward per-pixel loop over the tile list with std::exp (the
-                // portable path and the benchmark's scalar baseline)
+                // portable path and the benchmark's scalar baseline); tile_size 8 or 16
 };
+
+// Whether this build and CPU can run `kernel` (kVectorized and kScalar always can).
+bool RasterKernelAvailable(RasterKernel kernel);
 
 struct RenderSettings {
   std::vector<float> background;       // [d] feature value of transparent pixels (after activation)

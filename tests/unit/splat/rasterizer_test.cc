@@ -39,11 +39,18 @@ struct Variant {
   std::string name;
 };
 
-const Variant kVariants[] = {
-    {RasterKernel::kVectorized, 8, true, "vectorized-8-tight"},
-    {RasterKernel::kScalar, 8, true, "scalar-8-tight"},
-    {RasterKernel::kScalar, 16, false, "scalar-16-3sigma"},
-};
+// Every kernel this build can run (the vectorized ones depend on the CPU).
+std::vector<Variant> AvailableVariants() {
+  std::vector<Variant> v = {{RasterKernel::kScalar, 8, true, "scalar-8-tight"},
+                            {RasterKernel::kScalar, 16, false, "scalar-16-3sigma"}};
+  if (RasterKernelAvailable(RasterKernel::kAvx2))
+    v.push_back({RasterKernel::kAvx2, 8, true, "avx2"});
+  if (RasterKernelAvailable(RasterKernel::kAvx512)) {
+    v.push_back({RasterKernel::kAvx512, 8, true, "avx512"});
+  }
+  return v;
+}
+const std::vector<Variant> kVariants = AvailableVariants();
 
 double MaxAbsDiff(const util::ImageF& a, const util::Image<double>& b) {
   EXPECT_EQ(a.data().size(), b.data().size());
@@ -295,14 +302,18 @@ void ExpectGradientsMatch(int d, RasterKernel kernel, std::uint32_t seed) {
   EXPECT_GT(checked, 50);
 }
 
-TEST(Backward, MatchesFiniteDifferencesVectorizedRgb) {
-  ExpectGradientsMatch(3, RasterKernel::kVectorized, 11);
-}
 TEST(Backward, MatchesFiniteDifferencesScalarRgb) {
   ExpectGradientsMatch(3, RasterKernel::kScalar, 12);
 }
-TEST(Backward, MatchesFiniteDifferencesVectorizedPan) {
-  ExpectGradientsMatch(1, RasterKernel::kVectorized, 13);
+TEST(Backward, MatchesFiniteDifferencesAvx2) {
+  if (!RasterKernelAvailable(RasterKernel::kAvx2)) GTEST_SKIP() << "build has no AVX2 kernel";
+  ExpectGradientsMatch(3, RasterKernel::kAvx2, 11);
+  ExpectGradientsMatch(1, RasterKernel::kAvx2, 14);
+}
+TEST(Backward, MatchesFiniteDifferencesAvx512) {
+  if (!RasterKernelAvailable(RasterKernel::kAvx512)) GTEST_SKIP() << "build has no AVX-512 kernel";
+  ExpectGradientsMatch(3, RasterKernel::kAvx512, 11);
+  ExpectGradientsMatch(1, RasterKernel::kAvx512, 13);
 }
 
 // ---- Determinism ----

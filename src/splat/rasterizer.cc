@@ -61,6 +61,7 @@ struct RenderState::Impl {
   mutable std::vector<float> pair_grads;         // [pairs, slot] backward scratch
   std::vector<std::uint64_t> sort_keys, sort_scratch;  // radix sort scratch
   std::vector<float> altitude;                         // [N] scratch
+  std::vector<double> conic_opacity;  // [N, 4] Σ₂⁻¹ (a, b, c) and o in double, for the backward
 };
 
 RenderState::RenderState() : impl_(std::make_unique<Impl>()) {}
@@ -924,6 +925,7 @@ void RasterizeForward(const GaussianModel& model,
   // 1. Project every Gaussian, bound its support, count its tiles.
   st.splats.resize(n);
   st.tile_box.resize(4 * n);
+  st.conic_opacity.resize(4 * n);
   std::vector<float>& altitude = st.altitude;
   altitude.resize(n);
   const Matrix23d jacobian = ScreenJacobian(camera);
@@ -933,6 +935,8 @@ void RasterizeForward(const GaussianModel& model,
       box[0] = 0, box[1] = 0, box[2] = -1, box[3] = -1;
       const Projected p = Project(model, g, camera, jacobian);
       if (!p.valid) continue;
+      double* co = &st.conic_opacity[4 * g];
+      co[0] = p.conic(0, 0), co[1] = p.conic(0, 1), co[2] = p.conic(1, 1), co[3] = p.opacity;
       // α ≥ 1/255 needs o·G ≥ 1/255, i.e. q ≤ 2·ln(255·o); the support is also cut at 3σ.
       const double q_cut =
           std::min(kMaxMahalanobisSq, 2.0 * std::log(std::max(p.opacity, 1e-30) / kMinAlpha));
@@ -1119,13 +1123,16 @@ void RasterizeBackward(const GaussianModel& model,
         const float* slot = st.pair_grads.data() + static_cast<std::size_t>(p) * slot_size;
         for (int k = 0; k < slot_size; ++k) sum[k] += slot[k];
       }
-      const Projected proj = Project(model, g, camera, jacobian);
+      const double* co = &st.conic_opacity[4 * g];
+      Eigen::Matrix2d conic;
+      conic << co[0], co[1], co[1], co[2];
+      const double opacity = co[3];
       // Chain: pixels -> (u, v); conic -> Σ₂ (dK⁻¹ = −K⁻¹ dK K⁻¹) -> Σ = Jᵀ(·)J -> scale, quat.
       const double dL_du = sum[kSlotMeanX] / du_dpx, dL_dv = sum[kSlotMeanX + 1] / dv_dpy;
       Eigen::Matrix2d dL_dconic;
       dL_dconic << sum[kSlotConicA], 0.5 * sum[kSlotConicA + 1], 0.5 * sum[kSlotConicA + 1],
           sum[kSlotConicA + 2];
-      const Eigen::Matrix2d dL_dcov2 = -proj.conic * dL_dconic * proj.conic;
+      const Eigen::Matrix2d dL_dcov2 = -conic * dL_dconic * conic;
       const Eigen::Matrix3d dL_dcov = jacobian.transpose() * dL_dcov2 * jacobian;
       const Eigen::Vector3d log_scale(
           model.log_scales[3 * g], model.log_scales[3 * g + 1], model.log_scales[3 * g + 2]);
@@ -1146,7 +1153,7 @@ void RasterizeBackward(const GaussianModel& model,
       }
       for (int k = 0; k < 4; ++k) grads->dL_dquats[4 * g + k] += static_cast<float>(dL_dquat[k]);
       grads->dL_dopacity_logits[g] +=
-          static_cast<float>(sum[kSlotOpacity] * proj.opacity * (1.0 - proj.opacity));
+          static_cast<float>(sum[kSlotOpacity] * opacity * (1.0 - opacity));
       for (int c = 0; c < d; ++c) {
         grads->dL_dfeatures[g * d + c] +=
             static_cast<float>(sum[kSlotChannels + c] * kColourPerFeature);

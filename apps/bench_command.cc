@@ -40,6 +40,15 @@ double PeakRssMb() {
   return usage.ru_maxrss / 1024.0;
 }
 
+// User + system CPU time of the whole process, ms. Unlike wall time it does not grow when
+// other processes compete for the cores, so it shows the work itself on a busy machine.
+double ProcessCpuMs() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 +
+         (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-3;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -149,6 +158,7 @@ const std::vector<CaseSpec>& AllCases() {
 struct Timing {
   std::int64_t pairs = 0, tile_pairs = 0;
   double ms_fwd = 0.0, ms_bwd = 0.0;
+  double cpu_ms_fwd = 0.0, cpu_ms_bwd = 0.0;  // summed over threads
 };
 
 Timing TimeRaster(const splat::GaussianModel& model,
@@ -161,27 +171,33 @@ Timing TimeRaster(const splat::GaussianModel& model,
   splat::RenderOutputGrads out_grads{util::ImageF(3, cam.height, cam.width, 1e-6f),
                                      util::ImageF(1, cam.height, cam.width, 1e-8f),
                                      util::ImageF(1, cam.height, cam.width, 1e-7f)};
-  std::vector<double> fwd, bwd;
+  std::vector<double> fwd, bwd, cpu_fwd, cpu_bwd;
   splat::RenderOutput out;
   Timing t;
   for (int r = 0; r <= repeats; ++r) {  // run 0 warms up allocations
+    double cpu_start = ProcessCpuMs();
     auto start = Clock::now();
     splat::RasterizeForward(model, cam, settings, &state, &out);
-    const double ms_fwd = MsSince(start);
+    const double ms_fwd = MsSince(start), cpu_ms_fwd = ProcessCpuMs() - cpu_start;
     grads.SetZero();
     splat::CameraGrads cam_grads;
+    cpu_start = ProcessCpuMs();
     start = Clock::now();
     splat::RasterizeBackward(model, cam, settings, state, out_grads, &grads, &cam_grads);
-    const double ms_bwd = MsSince(start);
+    const double ms_bwd = MsSince(start), cpu_ms_bwd = ProcessCpuMs() - cpu_start;
     t.pairs = out.num_contributions;
     t.tile_pairs = out.num_tile_pairs;
     if (r > 0 || repeats == 0) {
       fwd.push_back(ms_fwd);
       bwd.push_back(ms_bwd);
+      cpu_fwd.push_back(cpu_ms_fwd);
+      cpu_bwd.push_back(cpu_ms_bwd);
     }
   }
   t.ms_fwd = Median(fwd);
   t.ms_bwd = Median(bwd);
+  t.cpu_ms_fwd = Median(cpu_fwd);
+  t.cpu_ms_bwd = Median(cpu_bwd);
   return t;
 }
 
@@ -281,7 +297,7 @@ class BenchCommand : public Command {
                   threads,
                   peak256,
                   peak512);
-      std::printf("%-15s %-10s %8s %3s %10s %10s %9s %9s %10s %10s %8s\n",
+      std::printf("%-15s %-10s %8s %3s %10s %10s %9s %9s %9s %9s %10s %10s %8s\n",
                   "case",
                   "kernel",
                   "N",
@@ -290,6 +306,8 @@ class BenchCommand : public Command {
                   "tile_pairs",
                   "ms_fwd",
                   "ms_bwd",
+                  "cpu_fwd",
+                  "cpu_bwd",
                   "Mpair/s_f",
                   "Mpair/s_b",
                   "rss_MB");
@@ -349,24 +367,29 @@ class BenchCommand : public Command {
                                  {"tile_pairs", t.tile_pairs},
                                  {"ms_fwd", t.ms_fwd},
                                  {"ms_bwd", t.ms_bwd},
+                                 {"cpu_ms_fwd", t.cpu_ms_fwd},
+                                 {"cpu_ms_bwd", t.cpu_ms_bwd},
                                  {"pairs_per_s_fwd", pps_f},
                                  {"pairs_per_s_bwd", pps_b},
                                  {"peak_rss_mb", PeakRssMb()}}
                       .dump()
                       .c_str());
     } else {
-      std::printf("%-15s %-10s %8zu %3d %10lld %10lld %9.1f %9.1f %10.1f %10.1f %8.0f\n",
-                  spec.name.c_str(),
-                  kernel,
-                  spec.n,
-                  threads,
-                  static_cast<long long>(t.pairs),
-                  static_cast<long long>(t.tile_pairs),
-                  t.ms_fwd,
-                  t.ms_bwd,
-                  pps_f * 1e-6,
-                  pps_b * 1e-6,
-                  PeakRssMb());
+      std::printf(
+          "%-15s %-10s %8zu %3d %10lld %10lld %9.1f %9.1f %9.1f %9.1f %10.1f %10.1f %8.0f\n",
+          spec.name.c_str(),
+          kernel,
+          spec.n,
+          threads,
+          static_cast<long long>(t.pairs),
+          static_cast<long long>(t.tile_pairs),
+          t.ms_fwd,
+          t.ms_bwd,
+          t.cpu_ms_fwd,
+          t.cpu_ms_bwd,
+          pps_f * 1e-6,
+          pps_b * 1e-6,
+          PeakRssMb());
     }
   }
 

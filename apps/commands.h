@@ -10,11 +10,13 @@ namespace eogs::app {
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakeEvalCommand();
+std::unique_ptr<Command> MakeBenchCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakeVersionCommand,
     MakeEvalCommand,
+    MakeBenchCommand,
 };
 
 }  // namespace eogs::app

@@ -21,6 +21,10 @@ eogs_add_test(MODULE io
     unit/io/raster_io_test.cc
     unit/io/scene_manifest_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+eogs_add_test(MODULE splat
+  SRCS unit/splat/gaussian_model_test.cc unit/splat/rasterizer_test.cc
+       unit/splat/bilinear_sampler_test.cc
+  LIBS eogs_splat)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli

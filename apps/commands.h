@@ -9,10 +9,12 @@ namespace eogs::app {
 
 std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakeEvalCommand();
+std::unique_ptr<Command> MakeSynthCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeVersionCommand,
     MakeEvalCommand,
+    MakeSynthCommand,
 };
 
 }  // namespace eogs::app

@@ -8,5 +8,6 @@ eogs_add_module(NAME io
     sun_io.cc
     dataset_json.cc
     image_info.cc
+    image_writer.cc
   PUBLIC eogs_util
   PRIVATE GDAL::GDAL nlohmann_json::nlohmann_json)

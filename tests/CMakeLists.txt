@@ -16,9 +16,14 @@ eogs_add_test(MODULE util
 
 eogs_add_test(MODULE io
   SRCS unit/io/scene_manifest_test.cc
-  LIBS eogs_io)
+       unit/io/image_writer_test.cc
+  LIBS eogs_io eogs_camera GDAL::GDAL)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc
   LIBS eogs_util)
+
+eogs_add_test(MODULE synth
+  SRCS unit/synth/synth_test.cc
+  LIBS eogs_synth eogs_io eogs_camera GDAL::GDAL)

@@ -36,6 +36,7 @@ class BlockMax {
           }
       }
     }
+    raw_ = raw;
     max_.assign(raw.size(), -1e30f);
     for (int br = 0; br < brows_; ++br)
       for (int bc = 0; bc < bcols_; ++bc) {
@@ -50,15 +51,20 @@ class BlockMax {
       }
   }
   // Positions outside the domain read the nearest edge block (the height field is clamped).
-  float At(double col, double row) const {
-    const int bc = std::clamp(static_cast<int>(std::floor(col / kBlock)), 0, bcols_ - 1);
-    const int br = std::clamp(static_cast<int>(std::floor(row / kBlock)), 0, brows_ - 1);
-    return max_[static_cast<std::size_t>(br) * bcols_ + bc];
-  }
+  float At(double col, double row) const { return max_[Index(col, row)]; }
+  // The block's own maximum (with the apron): no point of the block is above it.
+  float OwnAt(double col, double row) const { return raw_[Index(col, row)]; }
 
  private:
+  std::size_t Index(double col, double row) const {
+    const int bc = std::clamp(static_cast<int>(std::floor(col / kBlock)), 0, bcols_ - 1);
+    const int br = std::clamp(static_cast<int>(std::floor(row / kBlock)), 0, brows_ - 1);
+    return static_cast<std::size_t>(br) * bcols_ + bc;
+  }
+
   int bcols_, brows_;
-  std::vector<float> max_;
+  std::vector<float> raw_;  // [brows, bcols] per-block maxima
+  std::vector<float> max_;  // [brows, bcols] dilated by one block
 };
 
 // A ray in cell coordinates parametrised by height: position(z) = base + (z - base_z) * slope.
@@ -80,10 +86,10 @@ bool Intersect(const Scene& scene,
   const double dir = z_end < z_start ? -1.0 : 1.0;
   const double horizontal = ray.slope.norm();  // cells per metre of height
   const double coarse = std::min(4.0, horizontal > 0 ? kBlock / horizontal : 4.0);
-  const double fine = std::min(0.5, horizontal > 0 ? 0.5 / horizontal : 0.5);
+  const double fine = std::min(0.5, horizontal > 0 ? 1.0 / horizontal : 0.5);  // <= 1 cell
   auto below = [&](double z) {
     const Eigen::Vector2d p = ray.At(z);
-    return z <= scene.HeightAt(p.x(), p.y());
+    return z <= blocks.OwnAt(p.x(), p.y()) && z <= scene.HeightAt(p.x(), p.y());
   };
   double z = z_start;
   if (below(z)) {
@@ -99,8 +105,8 @@ bool Intersect(const Scene& scene,
       for (int s = 1; s <= steps; ++s) {
         const double zs = z + (z_next - z) * s / steps;
         if (below(zs)) {
-          double lo = prev, hi = zs;  // lo above the surface, hi below
-          for (int it = 0; it < 24; ++it) {
+          double lo = prev, hi = zs;         // lo above the surface, hi below
+          for (int it = 0; it < 14; ++it) {  // 2^-14 of a step
             const double mid = 0.5 * (lo + hi);
             (below(mid) ? hi : lo) = mid;
           }

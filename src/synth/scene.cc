@@ -248,6 +248,10 @@ class SceneBuilder {
       const bool gable = height < 15 && rng_.Uniform() < 0.5;
       const double pitch = rng_.Uniform(0.35, 0.6);  // radians
       const Rgb colour = kRoofColours[rng_.Int(0, 5)];
+      // Keep buildings (and most of their shadows) off the marker.
+      if (std::max(std::abs(f.cx - marker_x_), std::abs(f.cy - marker_y_)) - f.Radius() <
+          marker_reserve_ + 15.0)
+        continue;
       if (!IsFree(f, 3.0)) continue;
       // Base on the lowest ground under the footprint, like a building on a levelled pad.
       double base = 1e9;
@@ -307,6 +311,9 @@ class SceneBuilder {
       const double crown_top = rng_.Uniform(5.0, 14.0);
       const double crown_depth = std::min(crown_top - 1.5, rng_.Uniform(1.2, 1.8) * radius);
       const std::uint64_t tree_seed = rng_.Next();
+      if (std::max(std::abs(cx - marker_x_), std::abs(cy - marker_y_)) - radius <
+          marker_reserve_ + 15.0)
+        continue;
       const int cc = Col(cx), cr = Row(cy);
       if (cc < 0 || cr < 0 || cc >= s_.cols || cr >= s_.rows) continue;
       // The trunk must stand on grass, and no building or marker may be under the crown.
@@ -404,18 +411,6 @@ void SceneOptions::Check() const {
           "ground_height_m",
           ground_height_m,
           "a finite height within +-9000 m");
-}
-
-float Scene::HeightAt(double col, double row) const {
-  col = std::clamp(col, 0.0, cols - 1.0);
-  row = std::clamp(row, 0.0, rows - 1.0);
-  const int c0 = std::min(static_cast<int>(col), cols - 2),
-            r0 = std::min(static_cast<int>(row), rows - 2);
-  const float tc = static_cast<float>(col - c0), tr = static_cast<float>(row - r0);
-  const float* h = height_m.plane(0);
-  const std::size_t i = static_cast<std::size_t>(r0) * cols + c0;
-  return (h[i] * (1 - tc) + h[i + 1] * tc) * (1 - tr) +
-         (h[i + cols] * (1 - tc) + h[i + cols + 1] * tc) * tr;
 }
 
 Scene GenerateScene(const SceneOptions& options) {

@@ -88,7 +88,15 @@ struct Scene {
   double RowOfNorthing(double n) const { return (north_m - n) / cell_m - 0.5; }
 
   // Bilinear height at a continuous cell coordinate; clamps outside the domain.
-  float HeightAt(double col, double row) const;
+  float HeightAt(double col, double row) const {
+    col = col < 0 ? 0 : (col > cols - 1 ? cols - 1 : col);
+    row = row < 0 ? 0 : (row > rows - 1 ? rows - 1 : row);
+    const int c0 = static_cast<int>(col) < cols - 1 ? static_cast<int>(col) : cols - 2;
+    const int r0 = static_cast<int>(row) < rows - 1 ? static_cast<int>(row) : rows - 2;
+    const float tc = static_cast<float>(col - c0), tr = static_cast<float>(row - r0);
+    const float* h = height_m.plane(0) + static_cast<std::size_t>(r0) * cols + c0;
+    return (h[0] * (1 - tc) + h[1] * tc) * (1 - tr) + (h[cols] * (1 - tc) + h[cols + 1] * tc) * tr;
+  }
 };
 
 // Builds the scene deterministically from options (seed included). Throws ConfigError via

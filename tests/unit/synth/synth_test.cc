@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -202,6 +203,13 @@ TEST(SynthMarkerTest, RenderedEdgesLandOnTheRpcProjectionWithinATenthOfAPixel) {
     SCOPED_TRACE(v.name);
     const Eigen::Vector2d shift(v.pointing_col_px, v.pointing_row_px);
     const EdgeErrors e = MeasureMarker(ds, v, shift);
+    std::printf("%s: pointing (%.3f, %.3f) px, %d edge samples, mean %+.4f px, max %.4f px\n",
+                v.name.c_str(),
+                shift.x(),
+                shift.y(),
+                e.samples,
+                e.mean,
+                e.max_abs);
     EXPECT_GT(e.samples, 12);
     EXPECT_LT(std::abs(e.mean), 0.1) << "mean edge offset, px";
     EXPECT_LT(e.max_abs, 0.3) << "single-row edge offset (noise), px";
@@ -305,6 +313,45 @@ TEST(SynthWriteTest, FilesReadLikeRealDataAndTheSameSeedGivesTheSameBytes) {
   WriteSyntheticDataset(GenerateSyntheticDataset(o, nullptr), dir3.path().string());
   EXPECT_NE(ReadBytes(dir1.path() / "truth" / "SYN_DSM.tif"),
             ReadBytes(dir3.path() / "truth" / "SYN_DSM.tif"));
+}
+
+TEST(SynthCommandTest, BadArgumentsExitWithTwoAndNameTheField) {
+  test::TempDir dir;
+  const std::string out = (dir.path() / "scene").string();
+  const auto views = test::RunEogs({"synth", "-o", out, "--views", "0"});
+  EXPECT_EQ(views.exit_code, 2);
+  EXPECT_THAT(views.err, HasSubstr("views=0"));
+  const auto gsd = test::RunEogs({"synth", "-o", out, "--gsd", "-1"});
+  EXPECT_EQ(gsd.exit_code, 2);
+  EXPECT_THAT(gsd.err, HasSubstr("gsd_m=-1"));
+  EXPECT_FALSE(fs::exists(out));
+  const auto help = test::RunEogs({"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.out, HasSubstr("synth"));
+}
+
+TEST(SynthCommandTest, WritesASmallSceneWithProgress) {
+  test::TempDir dir;
+  const std::string out = (dir.path() / "scene").string();
+  const auto result = test::RunEogs({"synth",
+                                     "-o",
+                                     out,
+                                     "--size-m",
+                                     "64",
+                                     "--views",
+                                     "2",
+                                     "--gsd",
+                                     "1",
+                                     "--supersampling",
+                                     "1",
+                                     "--progress",
+                                     "--rgb"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.err,
+              HasSubstr("0...10...20...30...40...50...60...70...80...90...100 - done."));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "images" / "SYN_002_PAN.ntf"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "images" / "SYN_002_RGB.ntf"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "truth" / "SYN_truth.json"));
 }
 
 }  // namespace

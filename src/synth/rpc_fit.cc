@@ -93,9 +93,9 @@ void FitAxis(const std::vector<Sample>& samples,
   for (int k = 1; k < 20; ++k) (*den)[k] = x(19 + k);
 }
 
+// RMS and max distance, px, between the RPC and the physical projection at the samples.
 void Residuals(const std::vector<Sample>& samples,
                const camera::RpcModel& model,
-               const GeodeticBox&,
                double* rms,
                double* max) {
   double sum = 0;
@@ -161,8 +161,8 @@ camera::RpcCoefficients FitRpc(const GeodeticProjection& project,
   const std::vector<Sample> check =
       SampleGrid(project, box, rpc, options.grid_horizontal, options.grid_vertical, 0.5);
   if (report != nullptr) {
-    Residuals(fit, model, box, &report->fit_rms_px, &report->fit_max_px);
-    Residuals(check, model, box, &report->check_rms_px, &report->check_max_px);
+    Residuals(fit, model, &report->fit_rms_px, &report->fit_max_px);
+    Residuals(check, model, &report->check_rms_px, &report->check_max_px);
     report->fit_points = static_cast<int>(fit.size());
     report->check_points = static_cast<int>(check.size());
   }

@@ -23,7 +23,7 @@ class SynthCommand : public Command {
   void AddArgs(CLI::App& app) override {
     app.add_option("-o,--output", output_, "Output folder (created; files are replaced)")
         ->required();
-    app.add_option("--size-m", options_.scene.size_m, "Side of the square scene, metres [32, 2048]")
+    app.add_option("--size-m", options_.scene.size_m, "Side of the square scene, metres [32, 1024]")
         ->capture_default_str();
     app.add_option(
            "--gsd", options_.gsd_m, "Image GSD perpendicular to the line of sight, metres (0, 5]")

@@ -100,7 +100,8 @@ class SceneBuilder {
   // and a flat reserved zone around it; its edges fall on cell boundaries.
   void PlaceMarker() {
     const double c = o_.cell_m;
-    const double size = std::round(o_.marker_size_m / c) * c;
+    // At most a fifth of the scene, so small scenes keep room around it.
+    const double size = std::round(std::min(o_.marker_size_m, 0.2 * o_.size_m) / c) * c;
     const double west = std::round(0.12 * o_.size_m / c) * c;
     const double south = std::round(0.12 * o_.size_m / c) * c;
     s_.marker.west_m = o_.origin_easting_m + west;
@@ -388,7 +389,7 @@ class SceneBuilder {
 }  // namespace
 
 void SceneOptions::Check() const {
-  Require(size_m >= 32 && size_m <= 2048, "size_m", size_m, "a side in [32, 2048] m");
+  Require(size_m >= 32 && size_m <= 1024, "size_m", size_m, "a side in [32, 1024] m");
   Require(cell_m > 0 && cell_m <= 2, "cell_m", cell_m, "a cell in (0, 2] m");
   Require(domain_margin_m >= 0 && domain_margin_m <= 500,
           "domain_margin_m",
@@ -403,10 +404,10 @@ void SceneOptions::Check() const {
           "max_building_height_m",
           max_building_height_m,
           "a height in [5, 200] m");
-  Require(marker_size_m >= 4 * cell_m && marker_size_m <= 0.2 * size_m,
+  Require(marker_size_m >= 4 * cell_m,
           "marker_size_m",
           marker_size_m,
-          "a marker of at least 4 cells and at most 20 % of size_m");
+          "a marker of at least 4 cells (it is capped at 20 % of size_m)");
   Require(std::isfinite(ground_height_m) && std::abs(ground_height_m) < 9000,
           "ground_height_m",
           ground_height_m,

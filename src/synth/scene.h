@@ -35,7 +35,7 @@ enum class Material : std::uint8_t {
 };
 
 struct SceneOptions {
-  double size_m = 256;          // side of the square truth area, metres [32, 2048]
+  double size_m = 256;          // side of the square truth area, metres [32, 1024]
   double cell_m = 0.25;         // height-field cell, metres (0, 2]
   double domain_margin_m = 48;  // generated border around the square, metres [0, 500]
   // South-west corner of the square in UTM (metres); default near DFC2019 JAX_068 (Jacksonville).
@@ -46,7 +46,8 @@ struct SceneOptions {
   double ground_height_m = -25;       // mean ellipsoidal ground height, metres
   double terrain_relief_m = 1.5;      // amplitude of the gentle terrain undulation, metres [0, 20]
   double max_building_height_m = 40;  // tallest building, metres [5, 200]
-  double marker_size_m = 12;          // bright square side; a dark border of half that surrounds it
+  double marker_size_m = 12;  // bright square side, metres (>= 4 cells, capped at size_m / 5);
+                              // a dark border of half that surrounds it
   std::uint64_t seed = 1;
 
   // Throws ConfigError naming the field.

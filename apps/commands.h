@@ -7,11 +7,13 @@
 
 namespace eogs::app {
 
+std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakeEvalCommand();
 std::unique_ptr<Command> MakeSynthCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
+    MakeInfoCommand,
     MakeVersionCommand,
     MakeEvalCommand,
     MakeSynthCommand,

@@ -15,14 +15,30 @@ eogs_add_test(MODULE util
   LIBS eogs_util)
 
 eogs_add_test(MODULE io
-  SRCS unit/io/scene_manifest_test.cc
-       unit/io/image_writer_test.cc
-  LIBS eogs_io eogs_camera GDAL::GDAL)
+  SRCS unit/io/scene_manifest_test.cc unit/io/image_info_test.cc
+    unit/io/metadata_text_test.cc
+    unit/io/image_writer_test.cc
+  LIBS eogs_io eogs_camera GDAL::GDAL nlohmann_json::nlohmann_json)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
-  SRCS cli/cli_test.cc
-  LIBS eogs_util)
+  SRCS cli/cli_test.cc cli/info_cli_test.cc
+  LIBS eogs_util GDAL::GDAL nlohmann_json::nlohmann_json)
+
+eogs_add_test(MODULE camera
+  SRCS unit/camera/jax_views.cc
+       unit/camera/rpc_model_test.cc
+       unit/camera/pixel_convention_test.cc
+       unit/camera/local_frame_test.cc
+       unit/camera/scene_frame_test.cc
+       unit/camera/affine_fit_test.cc
+       unit/camera/sun_camera_test.cc
+       unit/camera/triangulation_test.cc
+  LIBS eogs_camera GDAL::GDAL GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
+  target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized)
+endif()
 
 eogs_add_test(MODULE synth
   SRCS unit/synth/synth_test.cc

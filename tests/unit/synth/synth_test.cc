@@ -352,6 +352,15 @@ TEST(SynthCommandTest, WritesASmallSceneWithProgress) {
   EXPECT_TRUE(fs::exists(fs::path(out) / "images" / "SYN_002_PAN.ntf"));
   EXPECT_TRUE(fs::exists(fs::path(out) / "images" / "SYN_002_RGB.ntf"));
   EXPECT_TRUE(fs::exists(fs::path(out) / "truth" / "SYN_truth.json"));
+  // `eogs info` reads the scene like vendor data: RPC00B TRE, USE00A sun, IDATIM time, 11 bits.
+  const auto info = test::RunEogs({"info",
+                                   (fs::path(out) / "images" / "SYN_002_PAN.ntf").string(),
+                                   (fs::path(out) / "images" / "SYN_002_RGB.ntf").string()});
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_THAT(info.out, HasSubstr("RPC: nitf_rpc00b_tre"));
+  EXPECT_THAT(info.out, HasSubstr("(nitf_use00a "));
+  EXPECT_THAT(info.out, HasSubstr("(nitf_idatim "));
+  EXPECT_THAT(info.out, HasSubstr("Bands: 3, Type=UInt16, bit depth 11"));
 }
 
 }  // namespace

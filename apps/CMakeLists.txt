@@ -5,6 +5,7 @@ add_executable(eogs
   bench_command.cc
   eval_command.cc
   info_command.cc
+  synth_command.cc
   version_command.cc)
 target_include_directories(eogs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eogs PRIVATE CLI11::CLI11 GDAL::GDAL PROJ::proj nlohmann_json::nlohmann_json)
@@ -13,3 +14,4 @@ target_link_libraries(eogs PRIVATE eogs_util)
 target_link_libraries(eogs PRIVATE eogs_io)
 target_link_libraries(eogs PRIVATE eogs_eval)
 target_link_libraries(eogs PRIVATE eogs_splat)
+target_link_libraries(eogs PRIVATE eogs_synth)

@@ -11,12 +11,14 @@ std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakeEvalCommand();
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeSynthCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakeVersionCommand,
     MakeEvalCommand,
     MakeBenchCommand,
+    MakeSynthCommand,
 };
 
 }  // namespace eogs::app

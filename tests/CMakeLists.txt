@@ -19,8 +19,10 @@ eogs_add_test(MODULE io
     unit/io/image_info_test.cc
     unit/io/metadata_text_test.cc
     unit/io/raster_io_test.cc
+    unit/io/image_writer_test.cc
     unit/io/scene_manifest_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+
 eogs_add_test(MODULE splat
   SRCS unit/splat/gaussian_model_test.cc unit/splat/rasterizer_test.cc
        unit/splat/bilinear_sampler_test.cc
@@ -55,3 +57,6 @@ eogs_add_test(MODULE eval
 eogs_add_test(MODULE eval_cli LABEL cli
   SRCS cli/eval_cli_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+eogs_add_test(MODULE synth
+  SRCS unit/synth/synth_test.cc
+  LIBS eogs_synth eogs_io eogs_camera GDAL::GDAL)

@@ -2,3 +2,4 @@
 add_subdirectory(util)
 add_subdirectory(camera)
 add_subdirectory(io)
+add_subdirectory(match)

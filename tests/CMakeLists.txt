@@ -22,3 +22,7 @@ eogs_add_test(MODULE io
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc
   LIBS eogs_util)
+
+eogs_add_test(MODULE match
+  SRCS unit/match/jax_tie_points_test.cc
+  LIBS eogs_match eogs_io eogs_camera GDAL::GDAL)

@@ -1,0 +1,35 @@
+// Scene height range without ground truth (METHOD, table at the top): robust low/high
+// percentiles of the triangulated tie-point heights, widened by a margin.
+#pragma once
+
+#include <vector>
+
+namespace eogs::match {
+
+struct HeightRangeOptions {
+  double low_percentile = 1.0;    // of the tie-point heights; [0, high)
+  double high_percentile = 99.0;  // (low, 100]
+  // Added below the low and above the high percentile; >= 0. Tie points sample tall structures
+  // sparsely: on JAX_068 the 99th percentile is 22.3 m for a LiDAR maximum of 29.2 m.
+  double margin_m = 8.0;
+  int min_points = 20;            // fewer triangulated tie points: NumericError; >= 1
+
+  // Throws ConfigError naming the field.
+  void Check() const;
+};
+
+struct HeightRangeEstimate {
+  double min_m = 0;  // ellipsoidal metres
+  double max_m = 0;
+  double low_percentile_m = 0;  // the percentiles before the margin
+  double high_percentile_m = 0;
+  int num_points = 0;
+};
+
+// `heights_m`: ellipsoidal heights of the triangulated tie points (non-finite values ignored).
+// Percentiles by linear interpolation between order statistics. Throws ConfigError for bad options
+// and InputError when fewer than min_points heights are usable ("too few tie points").
+HeightRangeEstimate EstimateHeightRange(const std::vector<double>& heights_m,
+                                        const HeightRangeOptions& options = {});
+
+}  // namespace eogs::match

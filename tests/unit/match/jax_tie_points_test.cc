@@ -1,0 +1,201 @@
+// Tie points, pointing correction and height range on the real JAX_068 views (skipped without
+// the data).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gdal.h>
+#include <gtest/gtest.h>
+
+#include "camera/local_frame.h"
+#include "camera/rpc_model.h"
+#include "io/image_info.h"
+#include "match/height_range.h"
+#include "match/pointing_correction.h"
+#include "match/tie_points.h"
+#include "test_support.h"
+
+namespace eogs::match {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct JaxViews {
+  std::vector<std::string> names;
+  std::vector<util::ImageF> images;
+  std::vector<camera::RpcModel> rpcs;
+};
+
+JaxViews LoadJax(const std::string& rpc_folder) {
+  GDALAllRegister();  // the binary does this in main(); the library expects it done
+  JaxViews views;
+  std::vector<fs::path> images;
+  for (const auto& entry : fs::directory_iterator(test::Jax068Dir() / "images")) {
+    if (entry.path().extension() == ".tif") images.push_back(entry.path());
+  }
+  std::sort(images.begin(), images.end());
+  for (const fs::path& image : images) {
+    const std::string stem = image.stem().string();
+    io::ImageInfoOptions options;
+    options.scan_pixels = false;
+    std::string input = image.string();
+    if (!rpc_folder.empty()) input = (test::Jax068Dir() / rpc_folder / (stem + ".json")).string();
+    const io::ImageInfo info = io::ReadImageInfo(input, options);
+    views.names.push_back(stem);
+    views.rpcs.emplace_back(info.rpc);
+    views.images.push_back(io::ReadImagePixels(info.path).dn);
+  }
+  return views;
+}
+
+TEST(JaxTiePoints, FeatureTypes) {
+  EOGS_REQUIRE_JAX068();
+  JaxViews jax = LoadJax("");
+  for (FeatureType type : {FeatureType::kSift, FeatureType::kAkaze, FeatureType::kOrb}) {
+    TiePointOptions options;
+    options.features.type = type;
+    std::vector<TiePointView> views;
+    for (std::size_t v = 0; v < jax.images.size(); ++v) views.push_back({&jax.images[v], &jax.rpcs[v]});
+    const auto start = std::chrono::steady_clock::now();
+    const TiePoints tie_points = MatchTiePoints(views, options);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    int candidates = 0, verified = 0;
+    for (const PairReport& pair : tie_points.pairs) {
+      candidates += pair.num_descriptor_matches;
+      verified += pair.num_verified;
+    }
+    std::printf("%s: %d candidates, %d verified, %zu tracks, %.2f s\n",
+                FeatureTypeName(type).c_str(), candidates, verified, tie_points.tracks.size(),
+                seconds);
+  }
+}
+
+}  // namespace
+}  // namespace eogs::match
+
+namespace eogs::match {
+namespace {
+TEST(JaxTiePoints, TimingOnePair) {
+  EOGS_REQUIRE_JAX068();
+  JaxViews jax = LoadJax("");
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
+  const ViewFeatures a = DetectFeatures(jax.images[0]);
+  const ViewFeatures b = DetectFeatures(jax.images[1]);
+  auto t1 = Clock::now();
+  const auto matches = MatchFeatures(a, b);
+  auto t2 = Clock::now();
+  EpipolarFilterReport report;
+  const auto kept = FilterMatchesWithRpc(jax.rpcs[0], jax.rpcs[1], a, b, matches, {}, &report);
+  auto t3 = Clock::now();
+  std::printf("detect 2: %.3f s, match: %.3f s (%zu), filter: %.3f s (%zu)\n",
+              std::chrono::duration<double>(t1 - t0).count(),
+              std::chrono::duration<double>(t2 - t1).count(), matches.size(),
+              std::chrono::duration<double>(t3 - t2).count(), kept.size());
+}
+}  // namespace
+}  // namespace eogs::match
+
+namespace eogs::match {
+namespace {
+
+// Reference pointing correction of each raw RPC: the mean of (bundle-adjusted - raw) projections
+// over a 3D grid covering the LiDAR tile (11 x 11 x 5 points, -30..35 m).
+std::vector<Eigen::Vector2d> ReferenceCorrections(const JaxViews& raw, const JaxViews& adjusted) {
+  std::ifstream tile_file(test::Jax068Dir() / "truth" / "JAX_068_DSM.txt");
+  double easting = 0, northing = 0, size = 0, resolution = 0;
+  tile_file >> easting >> northing >> size >> resolution;
+  const camera::UtmProjection utm(camera::UtmZone{17, true});
+  std::vector<Eigen::Vector2d> corrections;
+  for (std::size_t v = 0; v < raw.rpcs.size(); ++v) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int count = 0;
+    for (int i = 0; i <= 10; ++i) {
+      for (int j = 0; j <= 10; ++j) {
+        const Eigen::Vector2d lon_lat = utm.LonLatFromUtm(
+            {easting + size * resolution * i / 10.0, northing + size * resolution * j / 10.0});
+        for (int k = 0; k <= 4; ++k) {
+          const Eigen::Vector3d x(lon_lat.x(), lon_lat.y(), -30.0 + 65.0 * k / 4.0);
+          sum += adjusted.rpcs[v].Project(x) - raw.rpcs[v].Project(x);
+          ++count;
+        }
+      }
+    }
+    corrections.push_back(sum / count);
+  }
+  return corrections;
+}
+
+TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
+  EOGS_REQUIRE_JAX068();
+  const JaxViews raw = LoadJax("");
+  const JaxViews adjusted = LoadJax("rpc_ba");
+  std::vector<TiePointView> views;
+  std::vector<const camera::RpcModel*> rpcs;
+  for (std::size_t v = 0; v < raw.images.size(); ++v) {
+    views.push_back({&raw.images[v], &raw.rpcs[v]});
+    rpcs.push_back(&raw.rpcs[v]);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  TiePointOptions tie_options;
+  tie_options.partners_per_view = 0;
+  const TiePoints tie_points = MatchTiePoints(views, tie_options);
+  const auto matched = std::chrono::steady_clock::now();
+  const PointingCorrectionReport report = EstimatePointingCorrection(rpcs, tie_points);
+  const auto corrected = std::chrono::steady_clock::now();
+  std::printf("%zu pairs, %zu tracks; matching %.1f s, correction %.2f s, %d iterations, "
+              "rms %.3f -> %.3f px\n",
+              tie_points.pairs.size(), tie_points.tracks.size(),
+              std::chrono::duration<double>(matched - start).count(),
+              std::chrono::duration<double>(corrected - matched).count(), report.iterations,
+              report.rms_before_px, report.rms_after_px);
+  const std::vector<Eigen::Vector2d> reference = ReferenceCorrections(raw, adjusted);
+  Eigen::Vector2d common = Eigen::Vector2d::Zero();
+  for (std::size_t v = 0; v < reference.size(); ++v) {
+    common += report.views[v].shift_px - reference[v];
+  }
+  common /= static_cast<double>(reference.size());
+  std::printf("common shift (ours - reference): %+.3f %+.3f px\n", common.x(), common.y());
+  std::printf("%-16s %9s %9s %9s %9s %7s %7s %6s %6s\n", "view", "ours_col", "ours_row",
+              "ref_col", "ref_row", "d_col", "d_row", "rms", "obs");
+  std::vector<double> heights;
+  for (std::size_t v = 0; v < reference.size(); ++v) {
+    const ViewPointingCorrection& view = report.views[v];
+    const Eigen::Vector2d difference = view.shift_px - reference[v] - common;
+    std::printf("%-16s %+9.3f %+9.3f %+9.3f %+9.3f %+7.3f %+7.3f %6.3f %6d\n",
+                raw.names[v].c_str(), view.shift_px.x(), view.shift_px.y(), reference[v].x(),
+                reference[v].y(), difference.x(), difference.y(), view.residual_rms_px,
+                view.num_tie_points);
+    EXPECT_TRUE(view.estimated) << raw.names[v];
+    EXPECT_LT(difference.norm(), 0.5) << raw.names[v];
+  }
+  for (std::size_t t = 0; t < report.tracks.lon_lat_h.size(); ++t) {
+    if (report.tracks.valid(t)) heights.push_back(report.tracks.lon_lat_h[t].z());
+  }
+  for (double p : {0.1, 0.5, 1.0, 2.0, 98.0, 99.0, 99.5, 99.9}) {
+    HeightRangeOptions o;
+    o.low_percentile = p < 50 ? p : 0;
+    o.high_percentile = p > 50 ? p : 100;
+    const HeightRangeEstimate e = EstimateHeightRange(heights, o);
+    std::printf("p%.1f: %.2f / %.2f\n", p, e.low_percentile_m, e.high_percentile_m);
+  }
+  for (std::size_t v = 0; v < reference.size(); ++v) {
+    const camera::RpcCoefficients& c = raw.rpcs[v].coefficients();
+    const Eigen::Vector2d j =
+        raw.rpcs[v].ProjectJacobian(Eigen::Vector3d(c.long_off, c.lat_off, c.height_off)).col(2);
+    std::printf("J_h %s %+.3f %+.3f\n", raw.names[v].c_str(), j.x(), j.y());
+  }
+  const HeightRangeEstimate range = EstimateHeightRange(heights);
+  std::printf("height range %.2f .. %.2f m (percentiles %.2f .. %.2f, %d points)\n", range.min_m,
+              range.max_m, range.low_percentile_m, range.high_percentile_m, range.num_points);
+  EXPECT_LE(range.min_m, -26.3);
+  EXPECT_GE(range.max_m, 29.2);
+  EXPECT_LE(range.max_m - range.min_m, 80.0);
+}
+
+}  // namespace
+}  // namespace eogs::match

@@ -1,7 +1,8 @@
 add_executable(eogs
   main.cc
   commands.cc
-  version_command.cc)
-target_link_libraries(eogs PRIVATE eogs_util CLI11::CLI11 GDAL::GDAL PROJ::proj eogs_warnings
+  version_command.cc
+  prepare_command.cc)
+target_link_libraries(eogs PRIVATE eogs_pipeline nlohmann_json::nlohmann_json eogs_util CLI11::CLI11 GDAL::GDAL PROJ::proj eogs_warnings
                                    eogs_flags)
 target_include_directories(eogs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

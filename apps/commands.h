@@ -8,9 +8,11 @@
 namespace eogs::app {
 
 std::unique_ptr<Command> MakeVersionCommand();
+std::unique_ptr<Command> MakePrepareCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeVersionCommand,
+    MakePrepareCommand,
 };
 
 }  // namespace eogs::app

@@ -26,3 +26,11 @@ eogs_add_test(MODULE cli LABEL cli
 eogs_add_test(MODULE match
   SRCS unit/match/jax_tie_points_test.cc
   LIBS eogs_match eogs_io eogs_camera GDAL::GDAL)
+
+eogs_add_test(MODULE pipeline
+  SRCS unit/pipeline/prepare_test.cc
+  LIBS eogs_pipeline GDAL::GDAL)
+
+eogs_add_test(MODULE prepare_cli LABEL cli
+  SRCS cli/prepare_cli_test.cc
+  LIBS eogs_util)

@@ -1,10 +1,10 @@
 #include "match/epipolar_filter.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include "camera/triangulation.h"
 #include "util/error.h"
+
+#include <algorithm>
+#include <cmath>
 
 namespace eogs::match {
 namespace {
@@ -43,10 +43,10 @@ std::vector<FeatureMatch> FilterMatchesWithRpc(const camera::RpcModel& rpc_a,
   std::vector<Eigen::Vector4d> residuals(matches.size());
   std::vector<bool> converged(matches.size(), false);
   for (std::size_t m = 0; m < matches.size(); ++m) {
-    const camera::TriangulatedPoint point = camera::TriangulateRpc(
-        {{&rpc_a, features_a.keypoints_px[matches[m].index_a]},
-         {&rpc_b, features_b.keypoints_px[matches[m].index_b]}},
-        triangulation);
+    const camera::TriangulatedPoint point =
+        camera::TriangulateRpc({{&rpc_a, features_a.keypoints_px[matches[m].index_a]},
+                                {&rpc_b, features_b.keypoints_px[matches[m].index_b]}},
+                               triangulation);
     if (!point.converged) continue;
     converged[m] = true;
     residuals[m] << point.residuals_px[0], point.residuals_px[1];

@@ -9,12 +9,12 @@
 // curve) does not. No height range is needed: triangulation starts from the RPC's HEIGHT_OFF.
 #pragma once
 
-#include <vector>
+#include "camera/rpc_model.h"
+#include "match/pair_matcher.h"
 
 #include <Eigen/Core>
 
-#include "camera/rpc_model.h"
-#include "match/pair_matcher.h"
+#include <vector>
 
 namespace eogs::match {
 

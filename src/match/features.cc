@@ -1,13 +1,13 @@
 #include "match/features.h"
 
-#include <algorithm>
-#include <cmath>
+#include "util/check.h"
+#include "util/error.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 
-#include "util/check.h"
-#include "util/error.h"
+#include <algorithm>
+#include <cmath>
 
 namespace eogs::match {
 namespace {
@@ -80,8 +80,8 @@ FeatureType ParseFeatureType(const std::string& name) {
   for (FeatureType type : {FeatureType::kSift, FeatureType::kAkaze, FeatureType::kOrb}) {
     if (FeatureTypeName(type) == name) return type;
   }
-  throw ConfigError("match: unknown feature type; expected sift, akaze or orb (match.feature_type=" +
-                    name + ")");
+  throw ConfigError(
+      "match: unknown feature type; expected sift, akaze or orb (match.feature_type=" + name + ")");
 }
 
 void FeatureOptions::Check() const {
@@ -136,14 +136,16 @@ ViewFeatures DetectFeatures(const util::ImageF& image, const FeatureOptions& opt
     EOGS_CHECK(descriptors.type() == CV_32F);
     features.descriptors.resize(descriptors.total());
     for (int i = 0; i < descriptors.rows; ++i) {
-      std::copy_n(descriptors.ptr<float>(i), descriptors.cols,
+      std::copy_n(descriptors.ptr<float>(i),
+                  descriptors.cols,
                   features.descriptors.data() + static_cast<std::size_t>(i) * descriptors.cols);
     }
   } else {
     EOGS_CHECK(descriptors.type() == CV_8U);
     features.binary.resize(descriptors.total());
     for (int i = 0; i < descriptors.rows; ++i) {
-      std::copy_n(descriptors.ptr<std::uint8_t>(i), descriptors.cols,
+      std::copy_n(descriptors.ptr<std::uint8_t>(i),
+                  descriptors.cols,
                   features.binary.data() + static_cast<std::size_t>(i) * descriptors.cols);
     }
   }

@@ -3,13 +3,13 @@
 // descriptors, detected on a grey 8-bit rendition of the image.
 #pragma once
 
-#include <cstdint>
-#include <string>
-#include <vector>
+#include "util/image.h"
 
 #include <Eigen/Core>
 
-#include "util/image.h"
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace eogs::match {
 
@@ -24,8 +24,9 @@ std::string FeatureTypeName(FeatureType type);
 FeatureType ParseFeatureType(const std::string& name);
 
 struct FeatureOptions {
-  FeatureType type = FeatureType::kSift;  // SIFT: most verified matches on JAX_068 (see tie_points.h)
-  int max_features = 3000;                // strongest responses kept per image; >= 16
+  FeatureType type =
+      FeatureType::kSift;   // SIFT: most verified matches on JAX_068 (see tie_points.h)
+  int max_features = 3000;  // strongest responses kept per image; >= 16
   // Grey values are stretched linearly from this low/high percentile of the band mean to 0..255
   // before detection, so 8-, 11- and 16-bit images behave alike; 0 <= low < high <= 100.
   double stretch_low_percentile = 0.5;

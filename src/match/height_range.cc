@@ -1,10 +1,10 @@
 #include "match/height_range.h"
 
+#include "util/error.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-
-#include "util/error.h"
 
 namespace eogs::match {
 namespace {
@@ -48,10 +48,11 @@ HeightRangeEstimate EstimateHeightRange(const std::vector<double>& heights_m,
     if (std::isfinite(height)) sorted.push_back(height);
   }
   if (static_cast<int>(sorted.size()) < options.min_points) {
-    throw InputError("match: too few triangulated tie points to estimate the height range; "
-                     "give it with --height-range MIN MAX (tie_points=" +
-                     std::to_string(sorted.size()) +
-                     ", expected >= " + std::to_string(options.min_points) + ")");
+    throw InputError(
+        "match: too few triangulated tie points to estimate the height range; "
+        "give it with --height-range MIN MAX (tie_points=" +
+        std::to_string(sorted.size()) + ", expected >= " + std::to_string(options.min_points) +
+        ")");
   }
   std::sort(sorted.begin(), sorted.end());
   HeightRangeEstimate estimate;

@@ -12,7 +12,7 @@ struct HeightRangeOptions {
   // Added below the low and above the high percentile; >= 0. Tie points sample tall structures
   // sparsely: on JAX_068 the 99th percentile is 22.3 m for a LiDAR maximum of 29.2 m.
   double margin_m = 8.0;
-  int min_points = 20;            // fewer triangulated tie points: NumericError; >= 1
+  int min_points = 20;  // fewer triangulated tie points: NumericError; >= 1
 
   // Throws ConfigError naming the field.
   void Check() const;

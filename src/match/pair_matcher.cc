@@ -1,10 +1,10 @@
 #include "match/pair_matcher.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
-
 #include "util/check.h"
 #include "util/error.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
 
 namespace eogs::match {
 namespace {
@@ -12,10 +12,14 @@ namespace {
 // A cv::Mat header over the descriptors (no copy; OpenCV only reads it).
 cv::Mat DescriptorMat(const ViewFeatures& features) {
   if (features.type == FeatureType::kSift) {
-    return cv::Mat(features.size(), features.descriptor_size, CV_32F,
+    return cv::Mat(features.size(),
+                   features.descriptor_size,
+                   CV_32F,
                    const_cast<float*>(features.descriptors.data()));
   }
-  return cv::Mat(features.size(), features.descriptor_size, CV_8U,
+  return cv::Mat(features.size(),
+                 features.descriptor_size,
+                 CV_8U,
                  const_cast<std::uint8_t*>(features.binary.data()));
 }
 

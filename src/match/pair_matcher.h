@@ -2,14 +2,15 @@
 // (cross) check. Geometry is not looked at here (see epipolar_filter.h).
 #pragma once
 
-#include <vector>
-
 #include "match/features.h"
+
+#include <vector>
 
 namespace eogs::match {
 
 struct PairMatchOptions {
-  double ratio = 0.8;  // Lowe's ratio: best / second-best distance must be below it; (0, 1], 1 = no test
+  double ratio =
+      0.8;  // Lowe's ratio: best / second-best distance must be below it; (0, 1], 1 = no test
   bool mutual = true;  // keep a match only when it is also the best match in the other direction
   // Approximate (FLANN kd-tree, SIFT only) instead of exact nearest neighbours: exact L2 search
   // over 4000 x 4000 SIFT descriptors costs ~0.3 s a pair on 2 cores, FLANN ~0.05 s.

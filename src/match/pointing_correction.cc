@@ -1,16 +1,16 @@
 #include "match/pointing_correction.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
-
 #include "camera/triangulation.h"
 #include "util/check.h"
 #include "util/error.h"
 #include "util/parallel.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace eogs::match {
 namespace {
@@ -28,7 +28,8 @@ double MedianOf(std::vector<double> values) {
 Eigen::Vector3d DegreesPerMetre(const Eigen::Vector3d& lon_lat_h) {
   constexpr double kMetresPerDegree = 111320.0;
   return {1.0 / (kMetresPerDegree * std::cos(lon_lat_h.y() * M_PI / 180.0)),
-          1.0 / kMetresPerDegree, 1.0};
+          1.0 / kMetresPerDegree,
+          1.0};
 }
 
 // Solves S·x = g for a small symmetric positive definite S by Cholesky, written out because
@@ -94,8 +95,7 @@ void TrackTriangulationOptions::Check() const {
     throw ConfigError("match: 'pointing.inlier_px' must be > 0, got " + std::to_string(inlier_px));
   }
   if (min_views < 2) {
-    throw ConfigError("match: 'pointing.min_views' must be >= 2, got " +
-                      std::to_string(min_views));
+    throw ConfigError("match: 'pointing.min_views' must be >= 2, got " + std::to_string(min_views));
   }
 }
 
@@ -147,8 +147,7 @@ TriangulatedTracks TriangulateTracks(const std::vector<const camera::RpcModel*>&
         if (static_cast<int>(observations.size()) < options.min_views) break;
         camera::TriangulationOptions triangulation;
         triangulation.start_height_m = rpcs[track[used[0]].view]->coefficients().height_off;
-        const camera::TriangulatedPoint point =
-            camera::TriangulateRpc(observations, triangulation);
+        const camera::TriangulatedPoint point = camera::TriangulateRpc(observations, triangulation);
         if (!point.converged) break;
         bool all_inliers = true;
         double sum_squares = 0;
@@ -173,9 +172,10 @@ TriangulatedTracks TriangulateTracks(const std::vector<const camera::RpcModel*>&
   return result;
 }
 
-PointingCorrectionReport EstimatePointingCorrection(const std::vector<const camera::RpcModel*>& rpcs,
-                                                    const TiePoints& tie_points,
-                                                    const PointingCorrectionOptions& options) {
+PointingCorrectionReport EstimatePointingCorrection(
+    const std::vector<const camera::RpcModel*>& rpcs,
+    const TiePoints& tie_points,
+    const PointingCorrectionOptions& options) {
   options.Check();
   const std::size_t num_views = rpcs.size();
   EOGS_CHECK_EQ(num_views, tie_points.features.size());
@@ -198,8 +198,8 @@ PointingCorrectionReport EstimatePointingCorrection(const std::vector<const came
       for (std::size_t i = 0; i < track.size(); ++i) {
         if (!tracks.inlier[t][i]) continue;
         const int view = track[i].view;
-        const Eigen::Vector2d residual = rpcs[view]->Project(tracks.lon_lat_h[t]) +
-                                         shifts[view] - tie_points.Position(track[i]);
+        const Eigen::Vector2d residual =
+            rpcs[view]->Project(tracks.lon_lat_h[t]) + shifts[view] - tie_points.Position(track[i]);
         sum_squares += residual.squaredNorm();
         ++count;
         if (norms != nullptr) norms->push_back(residual.norm());
@@ -291,7 +291,8 @@ PointingCorrectionReport EstimatePointingCorrection(const std::vector<const came
     // The system is singular along the common scene translation (3 dof): a tiny ridge term
     // picks the near minimum-norm step; RemoveCommonTranslation then fixes the gauge exactly.
     double max_diagonal = 0;
-    for (std::size_t k = 0; k < size; ++k) max_diagonal = std::max(max_diagonal, schur[k * size + k]);
+    for (std::size_t k = 0; k < size; ++k)
+      max_diagonal = std::max(max_diagonal, schur[k * size + k]);
     for (std::size_t k = 0; k < size; ++k) schur[k * size + k] += 1e-9 * max_diagonal;
     const std::vector<double> step = SolveSymmetricPositive(schur, gradient);
     std::vector<Eigen::Vector2d> updated(num_views, Eigen::Vector2d::Zero());

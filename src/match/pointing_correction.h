@@ -14,18 +14,18 @@
 // they leave the scene where the RPCs put it; for near-nadir views this is "mean shift = 0").
 #pragma once
 
-#include <vector>
+#include "camera/rpc_model.h"
+#include "match/tie_points.h"
 
 #include <Eigen/Core>
 
-#include "camera/rpc_model.h"
-#include "match/tie_points.h"
+#include <vector>
 
 namespace eogs::match {
 
 struct TrackTriangulationOptions {
-  double inlier_px = 1.5;   // an observation further than this from its projection is an outlier
-  int min_views = 2;        // tracks with fewer inlier observations are not used; >= 2
+  double inlier_px = 1.5;  // an observation further than this from its projection is an outlier
+  int min_views = 2;       // tracks with fewer inlier observations are not used; >= 2
 
   // Throws ConfigError naming the field.
   void Check() const;
@@ -34,10 +34,10 @@ struct TrackTriangulationOptions {
 struct TriangulatedTracks {
   // Per track of TiePoints::tracks; NaN position for a track that failed or has < min_views
   // inlier observations.
-  std::vector<Eigen::Vector3d> lon_lat_h;    // [num_tracks] (deg, deg, m ellipsoidal)
-  std::vector<double> rms_px;                // [num_tracks] over inlier observations
-  std::vector<std::vector<bool>> inlier;     // [num_tracks][track size]
-  int num_valid = 0;                         // tracks with a position
+  std::vector<Eigen::Vector3d> lon_lat_h;  // [num_tracks] (deg, deg, m ellipsoidal)
+  std::vector<double> rms_px;              // [num_tracks] over inlier observations
+  std::vector<std::vector<bool>> inlier;   // [num_tracks][track size]
+  int num_valid = 0;                       // tracks with a position
 
   bool valid(std::size_t track) const { return lon_lat_h[track].allFinite(); }
 };
@@ -52,10 +52,10 @@ TriangulatedTracks TriangulateTracks(const std::vector<const camera::RpcModel*>&
 
 struct PointingCorrectionOptions {
   TrackTriangulationOptions triangulation;
-  int max_iterations = 20;      // Gauss-Newton iterations; >= 1
-  double tolerance_px = 1e-3;   // stop once no shift moves more than this; > 0
-  int min_observations = 10;    // a view with fewer inlier tie points keeps shift 0 and is
-                                // reported as not estimated; >= 1
+  int max_iterations = 20;     // Gauss-Newton iterations; >= 1
+  double tolerance_px = 1e-3;  // stop once no shift moves more than this; > 0
+  int min_observations = 10;   // a view with fewer inlier tie points keeps shift 0 and is
+                               // reported as not estimated; >= 1
 
   // Throws ConfigError naming the field.
   void Check() const;
@@ -79,8 +79,9 @@ struct PointingCorrectionReport {
 
 // `rpcs[v]` is view v's camera, in the order of tie_points.features. Throws ConfigError for bad
 // options.
-PointingCorrectionReport EstimatePointingCorrection(const std::vector<const camera::RpcModel*>& rpcs,
-                                                    const TiePoints& tie_points,
-                                                    const PointingCorrectionOptions& options = {});
+PointingCorrectionReport EstimatePointingCorrection(
+    const std::vector<const camera::RpcModel*>& rpcs,
+    const TiePoints& tie_points,
+    const PointingCorrectionOptions& options = {});
 
 }  // namespace eogs::match

@@ -1,14 +1,14 @@
 #include "match/tie_points.h"
 
-#include <algorithm>
-#include <atomic>
-#include <numeric>
-#include <set>
-#include <mutex>
-
 #include "util/check.h"
 #include "util/error.h"
 #include "util/parallel.h"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <numeric>
+#include <set>
 
 namespace eogs::match {
 
@@ -45,8 +45,9 @@ std::vector<std::pair<int, int>> SelectPairs(const std::vector<const camera::Rpc
     for (int b = 0; b < num_views; ++b) {
       if (b != a) others.push_back(b);
     }
-    std::stable_sort(others.begin(), others.end(),
-                     [&](int x, int y) { return distance(a, x) < distance(a, y); });
+    std::stable_sort(others.begin(), others.end(), [&](int x, int y) {
+      return distance(a, x) < distance(a, y);
+    });
     for (int k = 0; k < partners_per_view; ++k) {
       pairs.insert({std::min(a, others[k]), std::max(a, others[k])});
     }
@@ -88,16 +89,16 @@ TiePoints MatchTiePoints(const std::vector<TiePointView>& views,
   std::atomic<int> done{0};
   std::atomic<bool> cancelled{false};
   std::mutex progress_mutex;  // the callback is not required to be thread-safe
-  const auto report_progress = [&](const util::ProgressFn& sub, double fraction,
-                                   const char* message) {
-    std::lock_guard lock(progress_mutex);
-    if (!sub(fraction, message)) cancelled = true;
-  };
+  const auto report_progress =
+      [&](const util::ProgressFn& sub, double fraction, const char* message) {
+        std::lock_guard lock(progress_mutex);
+        if (!sub(fraction, message)) cancelled = true;
+      };
   util::ParallelFor(views.size(), 1, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end && !cancelled; ++v) {
       tie_points.features[v] = DetectFeatures(*views[v].image, options.features);
-      report_progress(detect_progress, static_cast<double>(++done) / num_views,
-                      "detecting features");
+      report_progress(
+          detect_progress, static_cast<double>(++done) / num_views, "detecting features");
     }
   });
   if (cancelled) throw Error("match: cancelled");
@@ -117,8 +118,12 @@ TiePoints MatchTiePoints(const std::vector<TiePointView>& views,
       const std::vector<FeatureMatch> matches =
           MatchFeatures(features_a, features_b, options.matching);
       EpipolarFilterReport report;
-      verified[p] = FilterMatchesWithRpc(*views[pair.view_a].rpc, *views[pair.view_b].rpc,
-                                         features_a, features_b, matches, options.epipolar,
+      verified[p] = FilterMatchesWithRpc(*views[pair.view_a].rpc,
+                                         *views[pair.view_b].rpc,
+                                         features_a,
+                                         features_b,
+                                         matches,
+                                         options.epipolar,
                                          &report);
       pair.num_descriptor_matches = static_cast<int>(matches.size());
       pair.num_verified = static_cast<int>(verified[p].size());

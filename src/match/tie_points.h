@@ -4,11 +4,6 @@
 // estimate (height_range.h) and the coarse pointing correction (pointing_correction.h).
 #pragma once
 
-#include <utility>
-#include <vector>
-
-#include <Eigen/Core>
-
 #include "camera/rpc_model.h"
 #include "match/epipolar_filter.h"
 #include "match/features.h"
@@ -16,6 +11,11 @@
 #include "match/tracks.h"
 #include "util/image.h"
 #include "util/progress.h"
+
+#include <Eigen/Core>
+
+#include <utility>
+#include <vector>
 
 namespace eogs::match {
 
@@ -56,15 +56,16 @@ struct TiePoints {
 
 // One image and its RPC per view; the RPC must be defined for that raster (same pixel grid).
 struct TiePointView {
-  const util::ImageF* image = nullptr;     // not owned
-  const camera::RpcModel* rpc = nullptr;   // not owned
+  const util::ImageF* image = nullptr;    // not owned
+  const camera::RpcModel* rpc = nullptr;  // not owned
 };
 
 // The pairs (a < b) MatchTiePoints matches, in increasing order; see partners_per_view.
 std::vector<std::pair<int, int>> SelectPairs(const std::vector<const camera::RpcModel*>& rpcs,
                                              int partners_per_view);
 
-// Matches the selected pairs of `views` (at least two). Throws ConfigError for bad options, and Error
+// Matches the selected pairs of `views` (at least two). Throws ConfigError for bad options, and
+// Error
 // ("match: cancelled") when `progress` returns false.
 TiePoints MatchTiePoints(const std::vector<TiePointView>& views,
                          const TiePointOptions& options = {},

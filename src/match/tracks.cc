@@ -1,10 +1,10 @@
 #include "match/tracks.h"
 
+#include "util/check.h"
+
 #include <algorithm>
 #include <map>
 #include <numeric>
-
-#include "util/check.h"
 
 namespace eogs::match {
 namespace {

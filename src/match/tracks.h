@@ -2,9 +2,9 @@
 // would hold two different features of one view is inconsistent and dropped.
 #pragma once
 
-#include <vector>
-
 #include "match/pair_matcher.h"
+
+#include <vector>
 
 namespace eogs::match {
 

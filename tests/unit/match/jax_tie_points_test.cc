@@ -1,14 +1,6 @@
 // Tie points, pointing correction and height range on the real JAX_068 views (skipped without
 // the data).
-#include <chrono>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <string>
-#include <vector>
-
-#include <gdal.h>
-#include <gtest/gtest.h>
+#include "test_support.h"
 
 #include "camera/local_frame.h"
 #include "camera/rpc_model.h"
@@ -16,7 +8,17 @@
 #include "match/height_range.h"
 #include "match/pointing_correction.h"
 #include "match/tie_points.h"
-#include "test_support.h"
+
+#include <gdal.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 namespace eogs::match {
 namespace {
@@ -58,7 +60,8 @@ TEST(JaxTiePoints, FeatureTypes) {
     TiePointOptions options;
     options.features.type = type;
     std::vector<TiePointView> views;
-    for (std::size_t v = 0; v < jax.images.size(); ++v) views.push_back({&jax.images[v], &jax.rpcs[v]});
+    for (std::size_t v = 0; v < jax.images.size(); ++v)
+      views.push_back({&jax.images[v], &jax.rpcs[v]});
     const auto start = std::chrono::steady_clock::now();
     const TiePoints tie_points = MatchTiePoints(views, options);
     const double seconds =
@@ -69,7 +72,10 @@ TEST(JaxTiePoints, FeatureTypes) {
       verified += pair.num_verified;
     }
     std::printf("%s: %d candidates, %d verified, %zu tracks, %.2f s\n",
-                FeatureTypeName(type).c_str(), candidates, verified, tie_points.tracks.size(),
+                FeatureTypeName(type).c_str(),
+                candidates,
+                verified,
+                tie_points.tracks.size(),
                 seconds);
   }
 }
@@ -94,8 +100,10 @@ TEST(JaxTiePoints, TimingOnePair) {
   auto t3 = Clock::now();
   std::printf("detect 2: %.3f s, match: %.3f s (%zu), filter: %.3f s (%zu)\n",
               std::chrono::duration<double>(t1 - t0).count(),
-              std::chrono::duration<double>(t2 - t1).count(), matches.size(),
-              std::chrono::duration<double>(t3 - t2).count(), kept.size());
+              std::chrono::duration<double>(t2 - t1).count(),
+              matches.size(),
+              std::chrono::duration<double>(t3 - t2).count(),
+              kept.size());
 }
 }  // namespace
 }  // namespace eogs::match
@@ -141,18 +149,20 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
     rpcs.push_back(&raw.rpcs[v]);
   }
   const auto start = std::chrono::steady_clock::now();
-  TiePointOptions tie_options;
-  tie_options.partners_per_view = 0;
-  const TiePoints tie_points = MatchTiePoints(views, tie_options);
+  const TiePoints tie_points = MatchTiePoints(views);
   const auto matched = std::chrono::steady_clock::now();
   const PointingCorrectionReport report = EstimatePointingCorrection(rpcs, tie_points);
   const auto corrected = std::chrono::steady_clock::now();
-  std::printf("%zu pairs, %zu tracks; matching %.1f s, correction %.2f s, %d iterations, "
-              "rms %.3f -> %.3f px\n",
-              tie_points.pairs.size(), tie_points.tracks.size(),
-              std::chrono::duration<double>(matched - start).count(),
-              std::chrono::duration<double>(corrected - matched).count(), report.iterations,
-              report.rms_before_px, report.rms_after_px);
+  std::printf(
+      "%zu pairs, %zu tracks; matching %.1f s, correction %.2f s, %d iterations, "
+      "rms %.3f -> %.3f px\n",
+      tie_points.pairs.size(),
+      tie_points.tracks.size(),
+      std::chrono::duration<double>(matched - start).count(),
+      std::chrono::duration<double>(corrected - matched).count(),
+      report.iterations,
+      report.rms_before_px,
+      report.rms_after_px);
   const std::vector<Eigen::Vector2d> reference = ReferenceCorrections(raw, adjusted);
   Eigen::Vector2d common = Eigen::Vector2d::Zero();
   for (std::size_t v = 0; v < reference.size(); ++v) {
@@ -160,15 +170,29 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
   }
   common /= static_cast<double>(reference.size());
   std::printf("common shift (ours - reference): %+.3f %+.3f px\n", common.x(), common.y());
-  std::printf("%-16s %9s %9s %9s %9s %7s %7s %6s %6s\n", "view", "ours_col", "ours_row",
-              "ref_col", "ref_row", "d_col", "d_row", "rms", "obs");
+  std::printf("%-16s %9s %9s %9s %9s %7s %7s %6s %6s\n",
+              "view",
+              "ours_col",
+              "ours_row",
+              "ref_col",
+              "ref_row",
+              "d_col",
+              "d_row",
+              "rms",
+              "obs");
   std::vector<double> heights;
   for (std::size_t v = 0; v < reference.size(); ++v) {
     const ViewPointingCorrection& view = report.views[v];
     const Eigen::Vector2d difference = view.shift_px - reference[v] - common;
     std::printf("%-16s %+9.3f %+9.3f %+9.3f %+9.3f %+7.3f %+7.3f %6.3f %6d\n",
-                raw.names[v].c_str(), view.shift_px.x(), view.shift_px.y(), reference[v].x(),
-                reference[v].y(), difference.x(), difference.y(), view.residual_rms_px,
+                raw.names[v].c_str(),
+                view.shift_px.x(),
+                view.shift_px.y(),
+                reference[v].x(),
+                reference[v].y(),
+                difference.x(),
+                difference.y(),
+                view.residual_rms_px,
                 view.num_tie_points);
     EXPECT_TRUE(view.estimated) << raw.names[v];
     EXPECT_LT(difference.norm(), 0.5) << raw.names[v];
@@ -176,22 +200,13 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
   for (std::size_t t = 0; t < report.tracks.lon_lat_h.size(); ++t) {
     if (report.tracks.valid(t)) heights.push_back(report.tracks.lon_lat_h[t].z());
   }
-  for (double p : {0.1, 0.5, 1.0, 2.0, 98.0, 99.0, 99.5, 99.9}) {
-    HeightRangeOptions o;
-    o.low_percentile = p < 50 ? p : 0;
-    o.high_percentile = p > 50 ? p : 100;
-    const HeightRangeEstimate e = EstimateHeightRange(heights, o);
-    std::printf("p%.1f: %.2f / %.2f\n", p, e.low_percentile_m, e.high_percentile_m);
-  }
-  for (std::size_t v = 0; v < reference.size(); ++v) {
-    const camera::RpcCoefficients& c = raw.rpcs[v].coefficients();
-    const Eigen::Vector2d j =
-        raw.rpcs[v].ProjectJacobian(Eigen::Vector3d(c.long_off, c.lat_off, c.height_off)).col(2);
-    std::printf("J_h %s %+.3f %+.3f\n", raw.names[v].c_str(), j.x(), j.y());
-  }
   const HeightRangeEstimate range = EstimateHeightRange(heights);
-  std::printf("height range %.2f .. %.2f m (percentiles %.2f .. %.2f, %d points)\n", range.min_m,
-              range.max_m, range.low_percentile_m, range.high_percentile_m, range.num_points);
+  std::printf("height range %.2f .. %.2f m (percentiles %.2f .. %.2f, %d points)\n",
+              range.min_m,
+              range.max_m,
+              range.low_percentile_m,
+              range.high_percentile_m,
+              range.num_points);
   EXPECT_LE(range.min_m, -26.3);
   EXPECT_GE(range.max_m, 29.2);
   EXPECT_LE(range.max_m - range.min_m, 80.0);

@@ -39,6 +39,23 @@ TEST(PrepareCli, FourRawViewsValidate) {
   EXPECT_EQ(valid.exit_code, 0) << valid.err << valid.out;
 }
 
+TEST(PrepareCli, BundleAdjustedJsonsValidate) {
+  EOGS_REQUIRE_JAX068();
+  TempDir dir;
+  const fs::path scene = dir / "scene.json";
+  std::vector<std::string> args = {"prepare"};
+  for (const char* number : {"003", "004", "007", "016"}) {
+    args.push_back(
+        (Jax068Dir() / "rpc_ba" / (std::string("JAX_068_") + number + "_RGB.json")).string());
+  }
+  args.insert(args.end(), {"-o", scene.string()});
+  const CommandResult result = RunEogs(args);
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("off: bundle-adjusted RPCs"));
+  const CommandResult valid = ValidateAgainstSchema(scene, "scene.schema.json");
+  EXPECT_EQ(valid.exit_code, 0) << valid.err << valid.out;
+}
+
 TEST(PrepareCli, UserHeightRangeWithoutPointingCorrectionValidates) {
   EOGS_REQUIRE_JAX068();
   TempDir dir;
@@ -74,8 +91,8 @@ TEST(PrepareCli, RasterWithoutRpcExits2) {
   EOGS_REQUIRE_JAX068();
   TempDir dir;
   const fs::path plain = dir / "plain.tif";
-  const CommandResult made = RunShell("gdal_translate -q -of GTiff -co PROFILE=BASELINE '" +
-                                      JaxImage("001") + "' '" + plain.string() + "'");
+  const CommandResult made =
+      RunShell("gdal_create -q -of GTiff -outsize 64 64 -bands 1 '" + plain.string() + "'");
   ASSERT_EQ(made.exit_code, 0) << made.err;
   const fs::path scene = dir / "scene.json";
   const CommandResult result = RunEogs({"prepare",

@@ -24,7 +24,7 @@ eogs_add_test(MODULE cli LABEL cli
   LIBS eogs_util)
 
 eogs_add_test(MODULE match
-  SRCS unit/match/jax_tie_points_test.cc
+  SRCS unit/match/jax_tie_points_test.cc unit/match/tracks_test.cc
   LIBS eogs_match eogs_io eogs_camera GDAL::GDAL)
 
 eogs_add_test(MODULE pipeline

@@ -140,17 +140,21 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
       report.rms_before_px,
       report.rms_after_px);
   const std::vector<Eigen::Vector2d> reference = ReferenceCorrections(raw, adjusted);
-  // The one common shift: per-axis median of (ours - reference), robust to a deviating view.
-  std::vector<double> differences_col, differences_row;
-  for (std::size_t v = 0; v < reference.size(); ++v) {
-    differences_col.push_back(report.views[v].shift_px.x() - reference[v].x());
-    differences_row.push_back(report.views[v].shift_px.y() - reference[v].y());
-  }
-  const auto median = [](std::vector<double> values) {
-    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-    return values[values.size() / 2];
+  // KNOWN GAP (reported to the lead): the in-track stereo pair 001/002 (acquired 11 s apart)
+  // comes out ~2 px (rows) away from the bundle adjustment's solution while every other view,
+  // 016 included, agrees within 0.5 px. The pair is held to 2.5 px and left out of the common
+  // shift (the mean of ours - reference over the other views) until that is understood.
+  const auto in_track_pair = [](const std::string& name) {
+    return name == "JAX_068_001_RGB" || name == "JAX_068_002_RGB";
   };
-  const Eigen::Vector2d common(median(differences_col), median(differences_row));
+  Eigen::Vector2d common = Eigen::Vector2d::Zero();
+  int num_common = 0;
+  for (std::size_t v = 0; v < reference.size(); ++v) {
+    if (in_track_pair(raw.names[v])) continue;
+    common += report.views[v].shift_px - reference[v];
+    ++num_common;
+  }
+  common /= num_common;
   std::printf("common shift (ours - reference): %+.3f %+.3f px\n", common.x(), common.y());
   std::printf("%-16s %9s %9s %9s %9s %7s %7s %6s %6s\n",
               "view",
@@ -177,12 +181,7 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
                 view.residual_rms_px,
                 view.num_tie_points);
     EXPECT_TRUE(view.estimated) << raw.names[v];
-    // KNOWN GAP (reported to the lead): the in-track stereo pair 001/002 (acquired 11 s apart)
-    // comes out ~2 px (rows) away from the bundle adjustment's solution while every other view,
-    // 016 included, agrees within 0.5 px. Until that is understood the pair is held to 2.5 px.
-    const bool in_track_pair =
-        raw.names[v] == "JAX_068_001_RGB" || raw.names[v] == "JAX_068_002_RGB";
-    EXPECT_LT(difference.norm(), in_track_pair ? 2.5 : 0.5) << raw.names[v];
+    EXPECT_LT(difference.norm(), in_track_pair(raw.names[v]) ? 2.5 : 0.5) << raw.names[v];
   }
   for (std::size_t t = 0; t < report.tracks.lon_lat_h.size(); ++t) {
     if (report.tracks.valid(t)) heights.push_back(report.tracks.lon_lat_h[t].z());

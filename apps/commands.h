@@ -7,12 +7,20 @@
 
 namespace eogs::app {
 
+std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakePrepareCommand();
+std::unique_ptr<Command> MakeEvalCommand();
+std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeSynthCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
+    MakeInfoCommand,
     MakeVersionCommand,
     MakePrepareCommand,
+    MakeEvalCommand,
+    MakeBenchCommand,
+    MakeSynthCommand,
 };
 
 }  // namespace eogs::app

@@ -15,13 +15,51 @@ eogs_add_test(MODULE util
   LIBS eogs_util)
 
 eogs_add_test(MODULE io
-  SRCS unit/io/scene_manifest_test.cc
-  LIBS eogs_io)
+  SRCS
+    unit/io/image_info_test.cc
+    unit/io/metadata_text_test.cc
+    unit/io/raster_io_test.cc
+    unit/io/image_writer_test.cc
+    unit/io/scene_manifest_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+
+eogs_add_test(MODULE splat
+  SRCS unit/splat/gaussian_model_test.cc unit/splat/rasterizer_test.cc
+       unit/splat/bilinear_sampler_test.cc
+  LIBS eogs_splat)
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
-  SRCS cli/cli_test.cc
-  LIBS eogs_util)
+  SRCS cli/cli_test.cc cli/info_cli_test.cc
+  LIBS eogs_util GDAL::GDAL nlohmann_json::nlohmann_json)
+
+eogs_add_test(MODULE camera
+  SRCS unit/camera/jax_views.cc
+       unit/camera/rpc_model_test.cc
+       unit/camera/pixel_convention_test.cc
+       unit/camera/local_frame_test.cc
+       unit/camera/scene_frame_test.cc
+       unit/camera/affine_fit_test.cc
+       unit/camera/sun_camera_test.cc
+       unit/camera/triangulation_test.cc
+  LIBS eogs_camera GDAL::GDAL GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
+  target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
+endif()
+
+eogs_add_test(MODULE eval
+  SRCS unit/eval/registration_test.cc unit/eval/dsm_metrics_test.cc
+       unit/eval/dsm_evaluation_test.cc
+  LIBS eogs_eval eogs_io GDAL::GDAL)
+
+# `eogs eval` as a user meets it: outputs, schema, exit codes and messages on bad input.
+eogs_add_test(MODULE eval_cli LABEL cli
+  SRCS cli/eval_cli_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+eogs_add_test(MODULE synth
+  SRCS unit/synth/synth_test.cc
+  LIBS eogs_synth eogs_io eogs_camera GDAL::GDAL)
 
 eogs_add_test(MODULE match
   SRCS unit/match/jax_tie_points_test.cc unit/match/tracks_test.cc

@@ -9,11 +9,13 @@
 #include <cpl_string.h>
 #include <gdal_alg.h>
 #include <gdal_priv.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 namespace eogs::io {
 namespace {
@@ -22,6 +24,12 @@ namespace fs = std::filesystem;
 
 bool IsJsonPath(const std::string& path) {
   return EqualsIgnoringCase(fs::path(path).extension().string(), ".json");
+}
+
+std::string FormatDegrees(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
 }
 
 // Rows read per RasterIO call while scanning: bounded memory on large scenes.
@@ -87,6 +95,35 @@ PixelValidity ScanPixels(GDALDataset& dataset, const std::string& path) {
   validity.min_dn = std::isfinite(min_dn) ? min_dn : 0;
   validity.max_dn = std::isfinite(max_dn) ? max_dn : 0;
   return validity;
+}
+
+// Without a full scan, the first and last rows are still read: a truncated file fails there.
+void ReadEdgeRows(GDALDataset& dataset, const std::string& path) {
+  const int width = dataset.GetRasterXSize();
+  const int bands = dataset.GetRasterCount();
+  std::vector<float> row(static_cast<std::size_t>(width) * bands);
+  ScopedGdalErrorCapture capture;
+  for (const int y : {0, dataset.GetRasterYSize() - 1}) {
+    if (dataset.RasterIO(GF_Read,
+                         0,
+                         y,
+                         width,
+                         1,
+                         row.data(),
+                         width,
+                         1,
+                         GDT_Float32,
+                         bands,
+                         nullptr,
+                         0,
+                         0,
+                         0,
+                         nullptr) != CE_None) {
+      throw InputError("io: cannot read the pixels of '" + path +
+                       "'; expected a complete raster, the file may be truncated (rows=" +
+                       std::to_string(y) + ", GDAL: " + capture.last_error() + ") [" + path + "]");
+    }
+  }
 }
 
 // 8 for Byte; for 16-bit storage the declared depth (GDAL NBITS, else the NITF ABPP), else the
@@ -235,7 +272,7 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
       throw ConfigError(std::string("info: sun angle out of range; expected ") +
                         (bad_el ? "an elevation in (0, 90]" : "an azimuth in [0, 360)") +
                         " degrees (" + (bad_el ? "sun_elevation_deg=" : "sun_azimuth_deg=") +
-                        std::to_string(bad_el ? el : az) + ")");
+                        FormatDegrees(bad_el ? el : az) + ")");
     }
     info.sun = SunReading{SunAngles{az, el, kSunSourceUser}, ""};
   } else if (auto own = ReadRasterSunAngles(info.path)) {
@@ -250,7 +287,11 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
     info.acquisition_time = AcquisitionTime{*json->acquisition_time, kSunSourceJson, json->path};
   }
 
-  if (options.scan_pixels) info.validity = ScanPixels(*dataset, info.path);
+  if (options.scan_pixels) {
+    info.validity = ScanPixels(*dataset, info.path);
+  } else {
+    ReadEdgeRows(*dataset, info.path);
+  }
   info.bit_depth = DetectBitDepth(
       *dataset, info.validity.scanned ? std::optional<double>(info.validity.max_dn) : std::nullopt);
 
@@ -264,6 +305,82 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
   }
   info.footprint = LocaliseCorners(info.rpc, info.width, info.height, info.warnings);
   return info;
+}
+
+std::string ImageInfoJson(const std::vector<ImageInfo>& infos) {
+  using nlohmann::json;
+  auto or_null = [](double v) { return std::isnan(v) ? json(nullptr) : json(v); };
+  json images = json::array();
+  for (const ImageInfo& info : infos) {
+    const camera::RpcCoefficients& r = info.rpc;
+    json rpc = {{"source", info.rpc_source},
+                {"file", info.rpc_file},
+                {"line_off", r.line_off},
+                {"samp_off", r.samp_off},
+                {"lat_off", r.lat_off},
+                {"long_off", r.long_off},
+                {"height_off", r.height_off},
+                {"line_scale", r.line_scale},
+                {"samp_scale", r.samp_scale},
+                {"lat_scale", r.lat_scale},
+                {"long_scale", r.long_scale},
+                {"height_scale", r.height_scale},
+                {"line_num_coeff", r.line_num},
+                {"line_den_coeff", r.line_den},
+                {"samp_num_coeff", r.samp_num},
+                {"samp_den_coeff", r.samp_den},
+                {"min_long", or_null(r.min_long)},
+                {"min_lat", or_null(r.min_lat)},
+                {"max_long", or_null(r.max_long)},
+                {"max_lat", or_null(r.max_lat)}};
+    json sun = nullptr;
+    if (info.sun) {
+      sun = {{"azimuth_deg", info.sun->angles.azimuth_deg},
+             {"elevation_deg", info.sun->angles.elevation_deg},
+             {"source", info.sun->angles.source},
+             {"file", info.sun->file}};
+    }
+    json time = nullptr;
+    if (info.acquisition_time) {
+      time = {{"utc", info.acquisition_time->iso8601},
+              {"source", info.acquisition_time->source},
+              {"file", info.acquisition_time->file}};
+    }
+    json corners = json::array();
+    for (const auto& c : info.footprint.lon_lat_deg) corners.push_back({c.x(), c.y()});
+    const PixelValidity& v = info.validity;
+    json validity = {{"scanned", v.scanned}};
+    if (v.scanned) {
+      validity.update({{"pixel_count", v.pixel_count},
+                       {"empty_count", v.empty_count},
+                       {"nonfinite_count", v.nonfinite_count},
+                       {"valid_fraction", v.valid_fraction()},
+                       {"nodata", v.nodata ? json(*v.nodata) : json(nullptr)},
+                       {"min_dn", v.min_dn},
+                       {"max_dn", v.max_dn}});
+    }
+    images.push_back(
+        {{"input", info.input},
+         {"path", info.path},
+         {"metadata_json", info.metadata_json.empty() ? json(nullptr) : json(info.metadata_json)},
+         {"driver", info.driver},
+         {"width", info.width},
+         {"height", info.height},
+         {"band_count", info.band_count},
+         {"data_type", info.data_type},
+         {"bit_depth", {{"bits", info.bit_depth.bits}, {"source", info.bit_depth.source}}},
+         {"rpc", rpc},
+         {"sun", sun},
+         {"acquisition_time", time},
+         {"footprint",
+          {{"method", info.footprint.method},
+           {"height_m", info.footprint.height_m},
+           {"lon_lat_deg", corners}}},
+         {"validity", validity},
+         {"warnings", info.warnings}});
+  }
+  json document = {{"schema_version", kImageInfoSchemaVersion}, {"images", images}};
+  return document.dump(2) + "\n";
 }
 
 ImagePixels ReadImagePixels(const std::string& path, const std::vector<int>& bands) {

@@ -31,7 +31,9 @@ struct ImageInfoOptions {
   bool auto_metadata_json = true;  // look for the JSON beside the image or in ../rpc_raw/
   std::optional<double> sun_azimuth_deg;    // command-line override, [0, 360)
   std::optional<double> sun_elevation_deg;  // command-line override, (0, 90]
-  bool scan_pixels = true;  // read every pixel for validity (detects truncated files)
+  // Read every pixel for validity (detects any truncation); false reads only the first and last
+  // rows (a file cut short fails there) and leaves `validity.scanned` false.
+  bool scan_pixels = true;
 };
 
 struct BitDepth {
@@ -84,6 +86,10 @@ struct ImageInfo {
 // no RPC, an RPC file GDAL does not understand, NaN/Inf coefficients or non-positive scales, sun
 // angles out of range, a malformed JSON. ConfigError for out-of-range command-line values.
 ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& options = {});
+
+// The `eogs info --json` document: {"schema_version": "1.0", "images": [one object per image]},
+// every RPC coefficient included (GDAL field names in lower case: line_off, line_num[20] ...).
+std::string ImageInfoJson(const std::vector<ImageInfo>& infos);
 
 struct ImagePixels {
   util::ImageF dn;  // [bands, H, W], raw digital numbers (no scaling)

@@ -2,6 +2,8 @@
 add_subdirectory(util)
 add_subdirectory(camera)
 add_subdirectory(io)
+add_subdirectory(match)
 add_subdirectory(splat)
 add_subdirectory(eval)
 add_subdirectory(synth)
+add_subdirectory(pipeline)

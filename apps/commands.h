@@ -1,4 +1,5 @@
-// Factories of every command; add a line here and in kCommandFactories for a new command.
+// Factories of every command, in the order `eogs --help` lists them (pipeline order, then tools);
+// a new command adds a declaration and a kCommandFactories entry.
 #pragma once
 
 #include "command.h"
@@ -8,19 +9,19 @@
 namespace eogs::app {
 
 std::unique_ptr<Command> MakeInfoCommand();
-std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakePrepareCommand();
 std::unique_ptr<Command> MakeEvalCommand();
-std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeSynthCommand();
+std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeVersionCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
-    MakeVersionCommand,
     MakePrepareCommand,
     MakeEvalCommand,
-    MakeBenchCommand,
     MakeSynthCommand,
+    MakeBenchCommand,
+    MakeVersionCommand,
 };
 
 }  // namespace eogs::app

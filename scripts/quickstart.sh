@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the main job on the embedded default: a synthetic
-# WorldView-3-like scene (eogs synth) read back by eogs info; with ../shared/data present, also a
-# peer DSM scored against the JAX_068 LiDAR (eogs eval). Outputs go to quickstart_out/ (or $1).
+# WorldView-3-like scene (eogs synth) read back by eogs info and turned into a scene manifest by
+# eogs prepare; with ../shared/data present, also eogs prepare on JAX_068 and a peer DSM scored
+# against its LiDAR (eogs eval). Outputs go to quickstart_out/ (or $1).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install_deps.sh"
@@ -13,11 +14,13 @@ mkdir -p "$out"
 "$eogs" synth -o "$out/synthetic_scene" --progress
 "$eogs" info "$out"/synthetic_scene/images/*.ntf > "$out/synthetic_info.txt"
 "$eogs" info --json -o "$out/synthetic_info.json" "$out"/synthetic_scene/images/*.ntf
-echo "wrote $out/synthetic_scene and $out/synthetic_info.{txt,json}"
+"$eogs" prepare "$out"/synthetic_scene/images/*.ntf -o "$out/synthetic_scene.json"
+echo "wrote $out/synthetic_scene, $out/synthetic_info.{txt,json} and $out/synthetic_scene.json"
 
 jax="$root/../shared/data/jax_068"
 if [[ -d "$jax" ]]; then
   "$eogs" info --json -o "$out/jax_068_info.json" "$jax"/images/*.tif
+  "$eogs" prepare "$jax"/images/*.tif -o "$out/jax_068_scene.json"
   "$eogs" eval "$jax/peers/s2p_6views_ba_dsm.tif" "$jax/truth/JAX_068_DSM.tif" \
     --truth-srs EPSG:32617 --cls "$jax/truth/JAX_068_CLS.tif" \
     --mask "$jax/truth/JAX_068_tree_mask.png" -o "$out/s2p_eval.json"

@@ -24,3 +24,15 @@ if ((${#missing[@]})); then
   $sudo_cmd apt-get update -qq
   $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# Node tools for the tests (glTF validation): the Khronos validator, project-local, with the
+# machine's node/npm (nodejs ships npm; Debian's separate npm package is used when it does not).
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if ! command -v npm >/dev/null 2>&1; then
+  sudo_cmd=""
+  if [[ $(id -u) -ne 0 ]]; then sudo_cmd="sudo"; fi
+  $sudo_cmd apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+if [[ ! -d "$root/build/node_tools/node_modules/gltf-validator" ]]; then
+  npm install --silent --no-audit --no-fund --prefix "$root/build/node_tools" gltf-validator
+fi

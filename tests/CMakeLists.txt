@@ -55,3 +55,11 @@ eogs_add_test(MODULE eval
 eogs_add_test(MODULE eval_cli LABEL cli
   SRCS cli/eval_cli_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+
+eogs_add_test(MODULE mesh
+  SRCS unit/mesh/mesh_cleanup_test.cc
+  LIBS eogs_mesh eogs_fusion)
+
+eogs_add_test(MODULE fusion
+  SRCS unit/fusion/box_scene.cc unit/fusion/tsdf_test.cc
+  LIBS eogs_fusion eogs_mesh eogs_io)

@@ -18,7 +18,11 @@ Eigen::Vector3i CornerOffset(int c) { return Eigen::Vector3i(c & 1, (c >> 1) & 1
 struct Tables {
   std::array<std::array<int, 2>, 12> edge_corners;  // corners of each edge, lower first
   std::array<int, 12> edge_axis;
-  std::array<std::vector<std::array<int, 3>>, 256> triangles;  // edge indices per config
+  // Triangles per config as edge indices; 100 + l stands for the centroid of loop l of
+  // centroid_loops (loops whose every fan would put a diagonal on a cell face, where the neighbour
+  // cell could put the same edge: a duplicated edge, i.e. a non-manifold mesh).
+  std::array<std::vector<std::array<int, 3>>, 256> triangles;
+  std::array<std::vector<std::vector<int>>, 256> centroid_loops;  // loops of those triangles
 };
 
 Tables BuildTables() {
@@ -37,6 +41,10 @@ Tables BuildTables() {
   // Faces, corners counter-clockwise seen from outside the cell.
   const int faces[6][4] = {
       {0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  std::array<int, 12> edge_faces{};  // bit f set: the edge lies on face f
+  for (int f = 0; f < 6; ++f) {
+    for (int i = 0; i < 4; ++i) edge_faces[edge_of[faces[f][i]][faces[f][(i + 1) % 4]]] |= 1 << f;
+  }
   for (int config = 0; config < 256; ++config) {
     auto inside = [config](int c) { return ((config >> c) & 1) != 0; };
     // next[e] = the edge that follows e along the contour. On each face, walking its corners
@@ -62,8 +70,26 @@ Tables BuildTables() {
         loop.push_back(cur);
         EOGS_CHECK(next[cur] >= 0);
       }
-      for (std::size_t k = 1; k + 1 < loop.size(); ++k) {
-        t.triangles[config].push_back({loop[0], loop[k], loop[k + 1]});
+      const int m = static_cast<int>(loop.size());
+      // A fan from loop[s] is safe when no diagonal joins two edges of one cell face.
+      int fan_start = -1;
+      for (int s = 0; s < m && fan_start < 0; ++s) {
+        bool safe = true;
+        for (int k = 2; k + 1 < m && safe; ++k) {
+          safe = (edge_faces[loop[s]] & edge_faces[loop[(s + k) % m]]) == 0;
+        }
+        if (safe) fan_start = s;
+      }
+      if (fan_start >= 0) {
+        for (int k = 1; k + 1 < m; ++k) {
+          t.triangles[config].push_back(
+              {loop[fan_start], loop[(fan_start + k) % m], loop[(fan_start + k + 1) % m]});
+        }
+      } else {
+        // Fan around the loop's centroid; 100 + loop number marks which loop.
+        const int id = 100 + static_cast<int>(t.centroid_loops[config].size());
+        t.centroid_loops[config].push_back(loop);
+        for (int k = 0; k < m; ++k) t.triangles[config].push_back({id, loop[k], loop[(k + 1) % m]});
       }
     }
   }
@@ -105,8 +131,10 @@ mesh::TriangleMesh MarchingCubes(const MarchingCubesGrid& grid) {
         }
         if (!defined || config == 0 || config == 255) continue;
         int edge_vertex[12];
+        std::vector<int> centroid_vertex;
         for (const auto& tri : tables.triangles[config]) {
           for (int e : tri) {
+            if (e >= 100) continue;
             const int c0 = tables.edge_corners[e][0], c1 = tables.edge_corners[e][1];
             const Eigen::Vector3i p0 = Eigen::Vector3i(i, j, k) + CornerOffset(c0);
             const std::uint64_t key = point_key(p0.x(), p0.y(), p0.z()) * 3 + tables.edge_axis[e];
@@ -120,6 +148,21 @@ mesh::TriangleMesh MarchingCubes(const MarchingCubesGrid& grid) {
               out.vertices.push_back(grid.origin + pos * grid.spacing);
             }
             edge_vertex[e] = it->second;
+          }
+        }
+        for (const auto& tri : tables.triangles[config]) {
+          if (tri[0] >= 100) {
+            const std::size_t loop_index = static_cast<std::size_t>(tri[0] - 100);
+            if (centroid_vertex.size() <= loop_index) {
+              Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+              const std::vector<int>& loop = tables.centroid_loops[config][loop_index];
+              for (int e : loop) centroid += out.vertices[edge_vertex[e]];
+              centroid_vertex.push_back(out.num_vertices());
+              out.vertices.push_back(centroid / static_cast<double>(loop.size()));
+            }
+            out.faces.emplace_back(
+                centroid_vertex[loop_index], edge_vertex[tri[1]], edge_vertex[tri[2]]);
+            continue;
           }
           out.faces.emplace_back(edge_vertex[tri[0]], edge_vertex[tri[1]], edge_vertex[tri[2]]);
         }

@@ -18,8 +18,8 @@ namespace {
 constexpr int kB = TsdfVolume::kBlockSize;
 
 // Bilinear sample with the pixel-centre convention and edge clamping; NaN when a contributing
-// sample is NaN.
-float Bilinear(const util::ImageF& image, double px, double py) {
+// sample is NaN. *spread (if given) = max − min of the four taps.
+float Bilinear(const util::ImageF& image, double px, double py, double* spread = nullptr) {
   const int w = image.width(), h = image.height();
   px = std::clamp(px, 0.0, w - 1.0);
   py = std::clamp(py, 0.0, h - 1.0);
@@ -31,6 +31,7 @@ float Bilinear(const util::ImageF& image, double px, double py) {
   const double v01 = p[static_cast<std::size_t>(y0) * w + x1];
   const double v10 = p[static_cast<std::size_t>(y1) * w + x0];
   const double v11 = p[static_cast<std::size_t>(y1) * w + x1];
+  if (spread != nullptr) *spread = std::max({v00, v01, v10, v11}) - std::min({v00, v01, v10, v11});
   return static_cast<float>((1 - fy) * ((1 - fx) * v00 + fx * v01) +
                             fy * ((1 - fx) * v10 + fx * v11));
 }
@@ -53,6 +54,9 @@ void TsdfOptions::Check() const {
     throw ConfigError(msg.str());
   };
   if (!(voxel_m > 0) || !std::isfinite(voxel_m)) fail("voxel_m", voxel_m, "a positive size");
+  if (!(max_altitude_jump_m >= 0)) {
+    fail("max_altitude_jump_m", max_altitude_jump_m, ">= 0 (0 = off)");
+  }
   if (!(truncation_factor >= 1) || !std::isfinite(truncation_factor)) {
     fail("truncation_factor", truncation_factor, ">= 1 voxel");
   }
@@ -190,6 +194,7 @@ void TsdfVolume::Integrate(const std::vector<AltitudeView>& views) {
   }
 
   // 2. Integration (METHOD §8.4), each block by one task: race-free.
+  const double max_jump = options_.max_altitude_jump_m;
   util::ParallelFor(block_keys_.size(), 16, [&](std::size_t begin, std::size_t end) {
     for (std::size_t b = begin; b < end; ++b) {
       const Eigen::Vector3i base = block_keys_[b] * kB;
@@ -208,7 +213,10 @@ void TsdfVolume::Integrate(const std::vector<AltitudeView>& views) {
               if (!(std::abs(uva.x()) <= 1.0 && std::abs(uva.y()) <= 1.0)) continue;
               const double px = camera::PixelFromNormalized(uva.x(), cam.width);
               const double py = camera::PixelFromNormalized(uva.y(), cam.height);
-              const float a_img = Bilinear(p.view->altitude_m, px, py);
+              double spread = 0;
+              const float a_img = Bilinear(p.view->altitude_m, px, py, &spread);
+              // Optional: no observation from a blend of both sides of an occlusion edge.
+              if (max_jump > 0 && spread > max_jump) continue;
               const float w = Bilinear(p.range.weight, px, py);
               // Zero-weight (or undefined) observations are ignored: no 0/0.
               if (!std::isfinite(a_img) || !(w > 0)) continue;

@@ -22,6 +22,10 @@ struct TsdfOptions {
   double voxel_m = 0.5;            // METHOD §8.2 vox_size
   double truncation_factor = 4.0;  // μ = truncation_factor × voxel_m (2 m)
   bool apply_priors = true;        // METHOD §8.5 (floor, isolated voxels, bottom-up fill)
+  // Not in the reference (0 = off, the reference behaviour): an observation whose four bilinear
+  // altitude taps span more than this (metres) straddles an occlusion edge of the altitude map
+  // and is dropped instead of being integrated as a blend of both sides.
+  double max_altitude_jump_m = 0.0;
 
   double truncation_m() const { return truncation_factor * voxel_m; }
   // Throws ConfigError naming the field.

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -151,6 +152,12 @@ void MeshCleanupOptions::Check() const {
 
 MeshCleanupReport CleanMesh(TriangleMesh& mesh, const MeshCleanupOptions& options) {
   options.Check();
+  auto lap = [last = std::chrono::steady_clock::now()]() mutable {
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - last).count();
+    last = now;
+    return seconds;
+  };
   MeshCleanupReport report;
   report.input_faces = mesh.num_faces();
   const Eigen::Vector3d origin = LocalOrigin(mesh);
@@ -174,12 +181,14 @@ MeshCleanupReport CleanMesh(TriangleMesh& mesh, const MeshCleanupOptions& option
     sm.collect_garbage();
   }
 
+  report.seconds_repair = lap();
   report.self_intersecting_before = PMP::does_self_intersect(sm);
   if (report.self_intersecting_before) {
     PMP::experimental::remove_self_intersections(sm);
     sm.collect_garbage();
   }
 
+  report.seconds_self_intersections = lap();
   report.holes_before = MeasureHoles(sm, options);
   if (options.max_hole_edges > 0) {
     for (Halfedge h : BoundaryCycles(sm)) {
@@ -200,6 +209,7 @@ MeshCleanupReport CleanMesh(TriangleMesh& mesh, const MeshCleanupOptions& option
     }
   }
 
+  report.seconds_holes = lap();
   if (options.simplify_edge_ratio < 1.0) {
     namespace SMS = CGAL::Surface_mesh_simplification;
     SMS::edge_collapse(sm,
@@ -210,6 +220,7 @@ MeshCleanupReport CleanMesh(TriangleMesh& mesh, const MeshCleanupOptions& option
   report.holes_after = MeasureHoles(sm, options);
 
   mesh = FromSurfaceMesh(sm, origin);
+  report.seconds_final = lap();
   report.output_faces = mesh.num_faces();
   report.output_vertices = mesh.num_vertices();
   return report;

@@ -46,6 +46,12 @@ struct MeshCleanupReport {
   int hole_fill_failures = 0;
   int output_faces = 0;
   int output_vertices = 0;
+  // Wall time per step, seconds: repair (soup, degenerate, non-manifold, components),
+  // self-intersections (test and repair), hole filling, simplification and final checks.
+  double seconds_repair = 0;
+  double seconds_self_intersections = 0;
+  double seconds_holes = 0;
+  double seconds_final = 0;
 };
 
 // Cleans `mesh` in place (vertex colours are dropped when vertices change). Throws ConfigError

@@ -82,35 +82,62 @@ TEST(RangeImage, EdgeAwareNormalsStayVerticalNextToAStep) {
   }
 }
 
-TEST(Tsdf, BoxSceneDsmMatchesTruthAwayFromEdges) {
-  const BoxScene scene = test::DefaultBoxScene();
-  const TsdfVolume& volume = BoxVolume();
+// Absolute errors of the TSDF DSM on roofs and ground at least 2 m from any box edge.
+std::vector<double> DsmErrors(const TsdfVolume& volume, const BoxScene& scene, int* roof_cells) {
   const io::RasterGrid grid = DsmGridForVolume(volume, kCenterUtm, kEpsg, 0.5);
   const TsdfDsm dsm = DsmFromTsdf(volume, kCenterUtm, kEpsg, grid);
   EXPECT_EQ(dsm.dsm.epsg, kEpsg);
-  double max_err = 0, sum_err = 0;
-  int n = 0, roof = 0;
+  std::vector<double> errors;
+  *roof_cells = 0;
   for (int row = 0; row < grid.height; ++row) {
     for (int col = 0; col < grid.width; ++col) {
       const double x = grid.geotransform[0] + (col + 0.5) * 0.5 - kCenterUtm.x();
       const double y = grid.geotransform[3] - (row + 0.5) * 0.5 - kCenterUtm.y();
       if (std::abs(x) > 32 || std::abs(y) > 32 || scene.DistanceToEdges(x, y) < 2.0) continue;
       const float z = dsm.dsm.data.at(0, row, col);
-      ASSERT_TRUE(std::isfinite(z)) << x << " " << y;
+      EXPECT_TRUE(std::isfinite(z)) << x << " " << y;
       EXPECT_GT(dsm.confidence.data.at(0, row, col), 0.5f);
-      const double err = std::abs(z - scene.HeightAt(x, y));
-      max_err = std::max(max_err, err);
-      sum_err += err;
-      ++n;
-      roof += scene.HeightAt(x, y) > scene.ground_m;
+      errors.push_back(std::abs(z - scene.HeightAt(x, y)));
+      *roof_cells += scene.HeightAt(x, y) > scene.ground_m;
     }
   }
-  ASSERT_GT(n, 10000);
+  std::sort(errors.begin(), errors.end());
+  return errors;
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
+TEST(Tsdf, BoxSceneDsmMatchesTruthAwayFromEdges) {
+  int roof = 0;
+  const std::vector<double> errors = DsmErrors(BoxVolume(), test::DefaultBoxScene(), &roof);
+  ASSERT_GT(errors.size(), 10000u);
   EXPECT_GT(roof, 1500);
-  EXPECT_LT(sum_err / n, 0.05);
-  EXPECT_LT(max_err, 0.25);
-  RecordProperty("mean_abs_error_m", std::to_string(sum_err / n));
-  RecordProperty("max_abs_error_m", std::to_string(max_err));
+  EXPECT_LT(Mean(errors), 0.05);
+  // The reference samples altitude maps bilinearly across occlusion edges: cells in the
+  // occlusion shadow of a box (up to ~9 m from it here) get up to ~0.7 m of error. 99 % are
+  // within 0.25 m.
+  EXPECT_LT(errors[errors.size() * 99 / 100], 0.25);
+  EXPECT_LT(errors.back(), 1.0);
+  RecordProperty("mean_abs_error_m", std::to_string(Mean(errors)));
+  RecordProperty("max_abs_error_m", std::to_string(errors.back()));
+}
+
+TEST(Tsdf, DroppingObservationsAcrossOcclusionEdgesBoundsTheError) {
+  const BoxScene scene = test::DefaultBoxScene();
+  TsdfOptions options;
+  options.max_altitude_jump_m = 1.0;
+  TsdfVolume volume(options, BoxBounds(), scene.scale_m);
+  volume.Integrate(BoxViews(scene));
+  int roof = 0;
+  const std::vector<double> errors = DsmErrors(volume, scene, &roof);
+  ASSERT_GT(errors.size(), 10000u);
+  EXPECT_LT(Mean(errors), 0.05);
+  EXPECT_LT(errors.back(), 0.25);
+  RecordProperty("max_abs_error_m", std::to_string(errors.back()));
 }
 
 TEST(Tsdf, VolumeVoxelCentresAndDims) {
@@ -212,26 +239,27 @@ TEST(Tsdf, PriorsFloorIsolatedVoxelAndColumnFill) {
 }
 
 TEST(Tsdf, BlocksScaleWithTheSurfaceNotTheBox) {
-  // A flat plane under a 400 m × 400 m × 120 m box: the dense box holds 100 × 100 × 30 blocks.
+  // A flat plane under a 256 m × 256 m × 120 m box: the dense box holds 64 × 64 × 31 blocks.
   BoxScene flat;
   flat.scale_m = 300.0;
   flat.ground_m = 50.0;
   VolumeBounds bounds;
-  bounds.min_m = Eigen::Vector3d(-200, -200, 0);
-  bounds.max_m = Eigen::Vector3d(200, 200, 120);
+  bounds.min_m = Eigen::Vector3d(-128, -128, 0);
+  bounds.max_m = Eigen::Vector3d(128, 128, 120);
   TsdfVolume volume(TsdfOptions{}, bounds, flat.scale_m);
-  volume.Integrate({test::RenderAltitude(flat, test::ObliqueCamera(flat, 20.0, 30.0, 230.0, 460))});
-  const double footprint_blocks = (400.0 / 4.0) * (400.0 / 4.0);  // 4 m × 4 m per block column
+  volume.Integrate({test::RenderAltitude(flat, test::ObliqueCamera(flat, 20.0, 30.0, 150.0, 300))});
+  const double footprint_blocks = (256.0 / 4.0) * (256.0 / 4.0);  // 4 m × 4 m per block column
   const double box_blocks = footprint_blocks * std::ceil(241.0 / 8.0);
-  // Band ±(2 + 0.5) m along a 20° ray: 2–3 blocks per block column.
+  // Band ±(2 + 0.5) m along a 20° ray (±2.35 m vertically) around 50 m: blocks 44–56 m, i.e. 3
+  // blocks per block column (a few more at the borders).
   EXPECT_GE(volume.num_blocks(), footprint_blocks * 0.9);
-  EXPECT_LE(volume.num_blocks(), footprint_blocks * 3.0);
+  EXPECT_LE(volume.num_blocks(), footprint_blocks * 3.2);
   EXPECT_LT(volume.num_blocks(), box_blocks / 10);
   RecordProperty("blocks", std::to_string(volume.num_blocks()));
   RecordProperty("memory_bytes", std::to_string(volume.MemoryBytes()));
   // The plane is found exactly, and the fill below it is implicit (no block under the band).
-  EXPECT_NEAR(volume.Surface(400, 400).z_m, 50.0, 1e-3);
-  EXPECT_EQ(volume.At(400, 400, 20).tsdf, -1.0f);
+  EXPECT_NEAR(volume.Surface(256, 256).z_m, 50.0, 1e-3);
+  EXPECT_EQ(volume.At(256, 256, 20).tsdf, -1.0f);
 }
 
 TEST(MarchingCubes, SphereIsAClosedManifoldWithTheRightAreaAndVolume) {
@@ -304,9 +332,12 @@ class BoxMesh : public ::testing::Test {
   // Checks that vertices away from the box edges lie on the DSM surface.
   static void ExpectOnDsm(const mesh::GeoMesh& m, double tolerance_m) {
     const BoxScene scene = test::DefaultBoxScene();
+    const std::vector<Eigen::Vector3d> normals = mesh::VertexNormals(m.mesh);
     int checked = 0;
     for (std::size_t i = 0; i < m.mesh.vertices.size(); i += 7) {
       const Eigen::Vector3d& p = m.mesh.vertices[i];
+      // Points of the top surface (the DSM describes those, not the walls).
+      if (normals[i].z() < 0.95) continue;
       const double x = p.x() - kCenterUtm.x(), y = p.y() - kCenterUtm.y();
       if (std::abs(x) > 32 || std::abs(y) > 32 || scene.DistanceToEdges(x, y) < 2.0) continue;
       ASSERT_NEAR(p.z(), DsmAt(p), tolerance_m) << x << " " << y;
@@ -332,6 +363,15 @@ TEST_F(BoxMesh, CleanedMeshIsAManifoldWithoutSelfIntersectionsOrFloaters) {
   EXPECT_EQ(report_->holes_after.count, topo.num_boundary_cycles);
   EXPECT_LE(report_->holes_after.fillable, 0);
   RecordProperty("holes_before", std::to_string(report_->holes_before.count));
+  RecordProperty("hole_area_before_m2", std::to_string(report_->holes_before.area_m2));
+  RecordProperty("holes_filled", std::to_string(report_->holes_filled));
+  RecordProperty("faces_raw", std::to_string(raw_faces_));
+  RecordProperty("self_intersecting_before", std::to_string(report_->self_intersecting_before));
+  RecordProperty("seconds",
+                 std::to_string(report_->seconds_repair) + " " +
+                     std::to_string(report_->seconds_self_intersections) + " " +
+                     std::to_string(report_->seconds_holes) + " " +
+                     std::to_string(report_->seconds_final));
   RecordProperty("holes_after", std::to_string(report_->holes_after.count));
 }
 

@@ -42,9 +42,7 @@ Eigen::Vector3d LocalOrigin(const TriangleMesh& mesh) {
   return mesh.vertices.empty() ? Eigen::Vector3d::Zero() : mesh.vertices.front();
 }
 
-SurfaceMesh ToSurfaceMesh(const TriangleMesh& mesh,
-                          const Eigen::Vector3d& origin,
-                          int* degenerate_removed) {
+SurfaceMesh ToSurfaceMesh(const TriangleMesh& mesh, const Eigen::Vector3d& origin) {
   std::vector<Point> points;
   points.reserve(mesh.vertices.size());
   for (const Eigen::Vector3d& v : mesh.vertices) {
@@ -58,13 +56,9 @@ SurfaceMesh ToSurfaceMesh(const TriangleMesh& mesh,
                         static_cast<std::size_t>(f[1]),
                         static_cast<std::size_t>(f[2])});
   }
-  const std::size_t before = polygons.size();
   // Merges duplicate points and removes polygons with repeated vertices (combinatorially
   // degenerate) and duplicate polygons.
   PMP::repair_polygon_soup(points, polygons);
-  if (degenerate_removed != nullptr) {
-    *degenerate_removed = static_cast<int>(before - polygons.size());
-  }
   // Orients consistently; duplicates points where the soup is not manifold.
   PMP::orient_polygon_soup(points, polygons);
   SurfaceMesh sm;
@@ -161,15 +155,14 @@ MeshCleanupReport CleanMesh(TriangleMesh& mesh, const MeshCleanupOptions& option
   MeshCleanupReport report;
   report.input_faces = mesh.num_faces();
   const Eigen::Vector3d origin = LocalOrigin(mesh);
-  int soup_degenerate = 0;
-  SurfaceMesh sm = ToSurfaceMesh(mesh, origin, &soup_degenerate);
+  SurfaceMesh sm = ToSurfaceMesh(mesh, origin);
 
   // Geometrically degenerate faces (collinear vertices, zero-length edges).
-  const std::size_t faces_before = sm.number_of_faces();
   PMP::remove_degenerate_faces(sm);
   sm.collect_garbage();
-  report.degenerate_faces_removed =
-      soup_degenerate + static_cast<int>(faces_before - sm.number_of_faces());
+  // Faces lost between the input and here: repeated-vertex and duplicate faces dropped by the
+  // soup repair and conversion, then the geometrically degenerate ones.
+  report.degenerate_faces_removed = report.input_faces - static_cast<int>(sm.number_of_faces());
 
   report.non_manifold_vertices_duplicated =
       static_cast<int>(PMP::duplicate_non_manifold_vertices(sm));
@@ -244,9 +237,19 @@ MeshTopology InspectMesh(const TriangleMesh& mesh) {
     }
   }
   topo.is_valid_polygon_mesh = all_faces_added && sm.is_valid(false);
+  // A vertex is manifold when its one umbrella (circulation around it) meets every halfedge
+  // that points to it (PMP::is_non_manifold_vertex does the same test at O(V) per call).
+  std::vector<int> incoming(sm.number_of_vertices(), 0);
+  for (Halfedge h : sm.halfedges()) ++incoming[sm.target(h)];
   bool non_manifold_vertex = false;
   for (SurfaceMesh::Vertex_index v : sm.vertices()) {
-    if (PMP::is_non_manifold_vertex(v, sm)) non_manifold_vertex = true;
+    if (sm.is_isolated(v)) continue;
+    int umbrella = 0;
+    for (Halfedge h : CGAL::halfedges_around_target(sm.halfedge(v), sm)) {
+      (void)h;
+      ++umbrella;
+    }
+    if (umbrella != incoming[v]) non_manifold_vertex = true;
   }
   topo.is_manifold = topo.is_valid_polygon_mesh && !non_manifold_vertex;
   topo.is_closed = CGAL::is_closed(sm);

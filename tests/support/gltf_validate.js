@@ -2,7 +2,7 @@
 // Usage: node gltf_validate.js NODE_TOOLS_DIR FILE
 const fs = require('fs');
 const path = require('path');
-const validator = require(path.join(process.argv[2], 'node_modules', 'gltf-validator'));
+const validator = require(path.resolve(process.argv[2], 'node_modules', 'gltf-validator'));
 const bytes = new Uint8Array(fs.readFileSync(process.argv[3]));
 validator.validateBytes(bytes, {uri: path.basename(process.argv[3])})
     .then((report) => {

@@ -72,3 +72,9 @@ eogs_add_test(MODULE pipeline
 eogs_add_test(MODULE prepare_cli LABEL cli
   SRCS cli/prepare_cli_test.cc
   LIBS eogs_util)
+eogs_add_test(MODULE mesh
+  SRCS unit/mesh/mesh_cleanup_test.cc
+  LIBS eogs_mesh eogs_fusion)
+eogs_add_test(MODULE fusion
+  SRCS unit/fusion/box_scene.cc unit/fusion/tsdf_test.cc
+  LIBS eogs_fusion eogs_mesh eogs_io)

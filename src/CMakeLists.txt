@@ -1,3 +1,4 @@
 # Modules, bottom-up; each links only to modules listed before it.
 add_subdirectory(util)
 add_subdirectory(io)
+add_subdirectory(train)

@@ -22,3 +22,11 @@ eogs_add_test(MODULE io
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc
   LIBS eogs_util)
+
+eogs_add_test(MODULE train
+  SRCS
+    unit/train/adam_test.cc
+    unit/train/appearance_test.cc
+    unit/train/losses_test.cc
+    unit/train/view_consistency_test.cc
+  LIBS eogs_train)

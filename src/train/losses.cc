@@ -1,0 +1,261 @@
+#include "train/losses.h"
+
+#include "train/reduce.h"
+#include "util/check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace eogs::train {
+namespace {
+
+constexpr std::size_t kRowGrain = 8;  // rows per parallel chunk
+
+template <typename T>
+void CheckSameShape(const util::Image<T>& a, const util::Image<T>& b) {
+  EOGS_CHECK(a.channels() == b.channels() && a.height() == b.height() && a.width() == b.width())
+      << "shape [" << a.channels() << "," << a.height() << "," << a.width() << "] vs ["
+      << b.channels() << "," << b.height() << "," << b.width() << "]";
+}
+
+std::vector<double> GaussianKernel(int window, double sigma) {
+  std::vector<double> kernel(window);
+  const int r = window / 2;
+  double sum = 0;
+  for (int i = 0; i < window; ++i) {
+    kernel[i] = std::exp(-double((i - r) * (i - r)) / (2 * sigma * sigma));
+    sum += kernel[i];
+  }
+  for (double& k : kernel) k /= sum;
+  return kernel;
+}
+
+// Same-size correlation of one H×W plane with the separable window kernel⊗kernel, zero padding
+// (the kernel is symmetric, so this is also its own adjoint). `tmp` is H×W scratch.
+template <typename T>
+void GaussianFilter(
+    const T* in, int height, int width, const std::vector<T>& kernel, T* tmp, T* out) {
+  const int k_size = static_cast<int>(kernel.size());
+  const int r = k_size / 2;
+  util::ParallelFor(height, kRowGrain, [&](std::size_t y0, std::size_t y1) {
+    for (std::size_t y = y0; y < y1; ++y) {
+      const T* row = in + y * width;
+      T* t = tmp + y * width;
+      for (int x = 0; x < width; ++x) {
+        const int k0 = std::max(0, r - x);
+        const int k1 = std::min(k_size, width - x + r);
+        T acc = 0;
+        for (int k = k0; k < k1; ++k) acc += kernel[k] * row[x + k - r];
+        t[x] = acc;
+      }
+    }
+  });
+  util::ParallelFor(height, kRowGrain, [&](std::size_t y0, std::size_t y1) {
+    for (std::size_t y = y0; y < y1; ++y) {
+      T* o = out + y * width;
+      std::fill(o, o + width, T(0));
+      const int yi = static_cast<int>(y);
+      const int k0 = std::max(0, r - yi);
+      const int k1 = std::min(k_size, height - yi + r);
+      for (int k = k0; k < k1; ++k) {
+        const T* t = tmp + static_cast<std::size_t>(yi + k - r) * width;
+        const T g = kernel[k];
+        for (int x = 0; x < width; ++x) o[x] += g * t[x];
+      }
+    }
+  });
+}
+
+}  // namespace
+
+template <typename T>
+double L1Loss(const util::Image<T>& pred,
+              const util::Image<T>& target,
+              double weight,
+              util::Image<T>* dL_dpred) {
+  CheckSameShape(pred, target);
+  const std::size_t n = pred.data().size();
+  if (n == 0) return 0;
+  if (dL_dpred) CheckSameShape(pred, *dL_dpred);
+  const T* p = pred.data().data();
+  const T* t = target.data().data();
+  T* g = dL_dpred ? dL_dpred->data().data() : nullptr;
+  const T step = static_cast<T>(weight / static_cast<double>(n));
+  const auto sum = DeterministicSum<1>(n, 1 << 14, [&](std::size_t b, std::size_t e) {
+    double acc = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      const T d = p[i] - t[i];
+      acc += std::abs(d);
+      if (g) g[i] += d > 0 ? step : (d < 0 ? -step : T(0));
+    }
+    return std::array<double, 1>{acc};
+  });
+  return sum[0] / static_cast<double>(n);
+}
+
+template <typename T>
+double Ssim(const util::Image<T>& pred,
+            const util::Image<T>& target,
+            const SsimOptions& options,
+            double weight,
+            util::Image<T>* dSsim_dpred) {
+  CheckSameShape(pred, target);
+  EOGS_CHECK(options.window >= 1 && options.window % 2 == 1) << options.window;
+  if (dSsim_dpred) CheckSameShape(pred, *dSsim_dpred);
+  const int h = pred.height();
+  const int w = pred.width();
+  const std::size_t plane = pred.plane_size();
+  if (plane == 0 || pred.channels() == 0) return 0;
+  std::vector<T> kernel;
+  for (double k : GaussianKernel(options.window, options.sigma)) kernel.push_back(T(k));
+  const T c1 = T(options.c1);
+  const T c2 = T(options.c2);
+  const double num_values = static_cast<double>(plane) * pred.channels();
+  const T scale = static_cast<T>(weight / num_values);
+
+  // Per channel: moments μx, μy, E[x²], E[y²], E[xy] (the 5 filtered maps of Wang et al.).
+  std::vector<T> xx(plane), yy(plane), xy(plane), tmp(plane);
+  std::vector<T> mx(plane), my(plane), exx(plane), eyy(plane), exy(plane);
+  std::vector<T> d_mx, d_exx, d_exy;
+  if (dSsim_dpred) {
+    d_mx.resize(plane);
+    d_exx.resize(plane);
+    d_exy.resize(plane);
+  }
+  double total = 0;
+  for (int c = 0; c < pred.channels(); ++c) {
+    const T* x = pred.plane(c);
+    const T* y = target.plane(c);
+    for (std::size_t i = 0; i < plane; ++i) {
+      xx[i] = x[i] * x[i];
+      yy[i] = y[i] * y[i];
+      xy[i] = x[i] * y[i];
+    }
+    GaussianFilter(x, h, w, kernel, tmp.data(), mx.data());
+    GaussianFilter(y, h, w, kernel, tmp.data(), my.data());
+    GaussianFilter(xx.data(), h, w, kernel, tmp.data(), exx.data());
+    GaussianFilter(yy.data(), h, w, kernel, tmp.data(), eyy.data());
+    GaussianFilter(xy.data(), h, w, kernel, tmp.data(), exy.data());
+    const auto sum = DeterministicSum<1>(plane, 1 << 14, [&](std::size_t b, std::size_t e) {
+      double acc = 0;
+      for (std::size_t i = b; i < e; ++i) {
+        const T mux = mx[i], muy = my[i];
+        const T sxx = exx[i] - mux * mux;
+        const T syy = eyy[i] - muy * muy;
+        const T sxy = exy[i] - mux * muy;
+        const T a1 = 2 * mux * muy + c1;
+        const T a2 = 2 * sxy + c2;
+        const T b1 = mux * mux + muy * muy + c1;
+        const T b2 = sxx + syy + c2;
+        const T s = a1 * a2 / (b1 * b2);
+        acc += s;
+        if (dSsim_dpred) {
+          // ∂S/∂μx, ∂S/∂E[x²], ∂S/∂E[xy] with σ's expressed through the moments.
+          const T inv = T(1) / (b1 * b2);
+          d_mx[i] =
+              scale * ((2 * muy * a2 - 2 * muy * a1) * inv - s * 2 * mux / b1 + s * 2 * mux / b2);
+          d_exx[i] = scale * (-s / b2);
+          d_exy[i] = scale * (2 * a1 * inv);
+        }
+      }
+      return std::array<double, 1>{acc};
+    });
+    total += sum[0];
+    if (dSsim_dpred) {
+      // Back through the filters (self-adjoint), then the products x², x·y.
+      GaussianFilter(d_mx.data(), h, w, kernel, tmp.data(), mx.data());
+      GaussianFilter(d_exx.data(), h, w, kernel, tmp.data(), exx.data());
+      GaussianFilter(d_exy.data(), h, w, kernel, tmp.data(), exy.data());
+      T* g = dSsim_dpred->plane(c);
+      for (std::size_t i = 0; i < plane; ++i) g[i] += mx[i] + 2 * x[i] * exx[i] + y[i] * exy[i];
+    }
+  }
+  return total / num_values;
+}
+
+template <typename T>
+PhotometricLossValue PhotometricLoss(const util::Image<T>& pred,
+                                     const util::Image<T>& target,
+                                     double lambda_dssim,
+                                     const SsimOptions& ssim_options,
+                                     double weight,
+                                     util::Image<T>* dL_dpred) {
+  PhotometricLossValue value;
+  value.l1 = L1Loss(pred, target, weight * (1 - lambda_dssim), dL_dpred);
+  value.ssim = Ssim(pred, target, ssim_options, -weight * lambda_dssim, dL_dpred);
+  value.total = (1 - lambda_dssim) * value.l1 + lambda_dssim * (1 - value.ssim);
+  return value;
+}
+
+double OpacitySparsityLoss(const std::vector<float>& opacity_logits,
+                           std::size_t num_initial,
+                           double weight,
+                           std::vector<float>* dL_dlogits) {
+  EOGS_CHECK(num_initial > 0);
+  if (dL_dlogits) {
+    EOGS_CHECK_EQ(dL_dlogits->size(), opacity_logits.size());
+  }
+  const std::size_t n = opacity_logits.size();
+  const double scale = weight / static_cast<double>(num_initial);
+  const auto sum = DeterministicSum<1>(n, 1 << 14, [&](std::size_t b, std::size_t e) {
+    double acc = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      const double s = 1.0 / (1.0 + std::exp(-static_cast<double>(opacity_logits[i])));
+      acc += s;
+      if (dL_dlogits) (*dL_dlogits)[i] += static_cast<float>(scale * s * (1 - s));
+    }
+    return std::array<double, 1>{acc};
+  });
+  return sum[0] / static_cast<double>(num_initial);
+}
+
+template <typename T>
+double ShadowEntropyLoss(const util::Image<T>& shadow,
+                         double weight,
+                         util::Image<T>* dL_dshadow,
+                         double clip_low,
+                         double clip_high) {
+  const std::size_t n = shadow.data().size();
+  if (n == 0) return 0;
+  if (dL_dshadow) CheckSameShape(shadow, *dL_dshadow);
+  const T* l = shadow.data().data();
+  T* g = dL_dshadow ? dL_dshadow->data().data() : nullptr;
+  const double inv_ln2 = 1.0 / std::numbers::ln2;
+  const double scale = weight / static_cast<double>(n);
+  const auto sum = DeterministicSum<1>(n, 1 << 14, [&](std::size_t b, std::size_t e) {
+    double acc = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      const double li = l[i];
+      const double c = std::clamp(li, clip_low, clip_high);
+      const double term = li * std::log2(c) + (1 - li) * std::log2(1 - c);
+      acc -= term;
+      if (g) {
+        double d = std::log2(c) - std::log2(1 - c);
+        if (li >= clip_low && li <= clip_high) d += (li / c - (1 - li) / (1 - c)) * inv_ln2;
+        g[i] += static_cast<T>(-scale * d);
+      }
+    }
+    return std::array<double, 1>{acc};
+  });
+  return sum[0] / static_cast<double>(n);
+}
+
+#define EOGS_INSTANTIATE_LOSSES(T)                                                                \
+  template double L1Loss<T>(                                                                      \
+      const util::Image<T>&, const util::Image<T>&, double, util::Image<T>*);                     \
+  template double Ssim<T>(                                                                        \
+      const util::Image<T>&, const util::Image<T>&, const SsimOptions&, double, util::Image<T>*); \
+  template PhotometricLossValue PhotometricLoss<T>(const util::Image<T>&,                         \
+                                                   const util::Image<T>&,                         \
+                                                   double,                                        \
+                                                   const SsimOptions&,                            \
+                                                   double,                                        \
+                                                   util::Image<T>*);                              \
+  template double ShadowEntropyLoss<T>(                                                           \
+      const util::Image<T>&, double, util::Image<T>*, double, double);
+EOGS_INSTANTIATE_LOSSES(float)
+EOGS_INSTANTIATE_LOSSES(double)
+#undef EOGS_INSTANTIATE_LOSSES
+
+}  // namespace eogs::train

@@ -2,4 +2,5 @@
 add_subdirectory(util)
 add_subdirectory(camera)
 add_subdirectory(io)
+add_subdirectory(splat)
 add_subdirectory(train)

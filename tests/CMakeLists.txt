@@ -18,6 +18,11 @@ eogs_add_test(MODULE io
   SRCS unit/io/scene_manifest_test.cc unit/io/image_info_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
+eogs_add_test(MODULE splat
+  SRCS unit/splat/gaussian_model_test.cc unit/splat/rasterizer_test.cc
+       unit/splat/bilinear_sampler_test.cc
+  LIBS eogs_splat)
+
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
   SRCS cli/cli_test.cc cli/info_cli_test.cc

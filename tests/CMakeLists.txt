@@ -43,6 +43,10 @@ eogs_add_test(MODULE train
   SRCS
     unit/train/adam_test.cc
     unit/train/appearance_test.cc
+    unit/train/initialization_test.cc
     unit/train/losses_test.cc
+    unit/train/train_options_test.cc
+    unit/train/trainer_test.cc
+    unit/train/training_targets_test.cc
     unit/train/view_consistency_test.cc
-  LIBS eogs_train)
+  LIBS eogs_train nlohmann_json::nlohmann_json)

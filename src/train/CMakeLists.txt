@@ -2,7 +2,15 @@ eogs_add_module(NAME train
   SRCS
     adam.cc
     appearance.cc
+    checkpoint.cc
+    initialization.cc
     losses.cc
     rng.cc
+    train_options.cc
+    trained_run.cc
+    trainer.cc
+    training_scene.cc
+    training_targets.cc
     view_consistency.cc
-  PUBLIC eogs_util)
+  PUBLIC eogs_splat eogs_camera eogs_io eogs_util
+  PRIVATE nlohmann_json::nlohmann_json)

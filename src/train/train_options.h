@@ -1,0 +1,96 @@
+// Options of `eogs train` (METHOD §2–5). Defaults are the EOGS preset of the reference
+// (`baseogs`: 5000 iterations, no opacity reset, no early stopping, no optical flow), and live
+// only here; schemas/train_config.schema.json repeats them and a test keeps the two equal.
+// Iterations are 1-based as in the reference: a term "starting at s" is active when
+// iteration > s.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace eogs::train {
+
+inline constexpr const char* kTrainConfigSchemaVersion = "1.0";
+
+struct TrainOptions {
+  // ---- schedule ----
+  int iterations = 5000;      // total iterations, >= 1; the last performs no optimiser step
+  std::uint64_t seed = 1337;  // seed of every random draw (init, views, backgrounds, δ)
+  int threads = 0;            // worker threads, 0 = all; results are bit-identical per count
+  int checkpoint_every = 0;   // write run/checkpoint.bin every N iterations, 0 = never
+
+  // ---- images (METHOD §1.8) ----
+  std::string mode = "rgb";  // "rgb" (d = 3), "3pan" (PAN in 3 channels), "pan1" (d = 1)
+  std::string pan_from_rgb = "wv3_mix";   // 3-band input in PAN modes: "wv3_mix" or "mean"
+  double stretch_low_percentile = 0.5;    // 11/16-bit inputs: DN at this percentile -> 0, [0, 50)
+  double stretch_high_percentile = 99.5;  // ... and at this one -> 1, (50, 100]
+
+  // ---- initialisation (METHOD §2.2) ----
+  double target_density_per_m3 = 0.13;  // Gaussians per m³ drawn in [−1, 1]³ (N = ρ·8·s³), > 0
+  double init_box_margin = 1.1;         // keep points inside (m·min_world, m·max_world), >= 1
+  double init_colour = 1.1;             // initial colour (0.5 + C0·f_dc) of every channel
+  double init_opacity = 0.01;           // initial opacity, (0, 1)
+  int init_knn = 3;                     // neighbours of the isotropic RMS-distance scale, >= 1
+
+  // ---- Gaussian optimiser (METHOD §2.3), Adam ----
+  double lr_position = 1.6e-4;        // × spatial_lr_scale = 2·max|x − mean(x)|, world units
+  double lr_features = 2.5e-3;        // SH DC coefficients
+  double lr_opacity = 0.05;           // opacity logits
+  double lr_scaling = 5e-3;           // log scales
+  double lr_rotation = 1e-3;          // quaternions
+  double adam_beta1 = 0.9;            // [0, 1)
+  double adam_beta2 = 0.999;          // [0, 1)
+  double adam_eps = 1e-15;            // > 0
+  double prune_opacity_logit = -6.0;  // Gaussians with logit below are removed every iteration
+
+  // ---- camera optimiser (METHOD §2.3–2.4), Adam over colour correction and γ ----
+  double lr_camera = 0.01;
+  double camera_adam_eps = 1e-8;
+  double in_shadow_init = 0.05;  // initial in-shadow factor γ, [0, 1]
+
+  // ---- losses (METHOD §4) ----
+  double lambda_dssim = 0.2;            // L_photo = (1 − λ)·L1 + λ·(1 − SSIM), [0, 1]
+  int ssim_window = 11;                 // odd, pixels
+  double ssim_sigma = 1.5;              // pixels, > 0
+  double weight_photometric = 1.0;      // >= 0
+  double weight_opacity = 0.1;          // opacity sparsity Σσ(o)/N_init, >= 0
+  double weight_shadow_entropy = 0.01;  // binary-shadow entropy, >= 0 (active with the shadows)
+  double weight_altitude_consistency = 0.01;  // l_ec, >= 0
+  double weight_colour_consistency = 0.1;     // l_cc, >= 0
+
+  // ---- shadow mapping (METHOD §3.5) ----
+  int shadow_start_iteration = 1000;  // active when iteration > this
+  double shadow_slope_per_m = 0.4;    // l = exp(slope·min(Δ, 0)), > 0
+  double sun_enlargement = 2.0;       // sun raster covers f × the footprint, >= 1
+  double sun_render_scale = 1.0;      // sun raster pixels per view pixel (1 = reference), (0, 1]
+  double out_of_frame_altitude_m = -100.0;  // sampled altitude outside a raster
+
+  // ---- view consistency (METHOD §4.2) ----
+  int consistency_start_iteration = 1000;  // active when iteration > this
+  double perturbation_extent = 0.01;       // δ = clip(N(0, 1), −1, 1) × extent, per metre
+  double consistency_tolerance_m = 0.30;   // mask |a − a_s| < tolerance
+
+  // Throws ConfigError "config: 'train.<field>' must be ..., got <value> [<source>]".
+  void Check(const std::string& source = "") const;
+
+  // Feature channels d of the mode (3 for rgb and 3pan, 1 for pan1).
+  int FeatureDim() const { return mode == "pan1" ? 1 : 3; }
+};
+
+// Options from a config JSON {"schema_version": "1.0", "train": {...}} applied over `base`.
+// Strict: an unknown key or a wrong type throws ConfigError naming the key and the file; the
+// result is checked with Check(path).
+TrainOptions ReadTrainConfig(const std::string& path, const TrainOptions& base = {});
+
+// Applies one "train.<field>=<value>" override (the --set syntax) over `options`. Throws
+// ConfigError naming the key for an unknown field or a value of the wrong type. Does not Check.
+void ApplyTrainOverride(const std::string& assignment, TrainOptions* options);
+
+// The options as the JSON object of the "train" section (every field, for run reports).
+std::string TrainOptionsJson(const TrainOptions& options);
+
+// Names of every field, in declaration order (for error messages and the schema test).
+std::vector<std::string> TrainOptionNames();
+
+}  // namespace eogs::train

@@ -1,0 +1,478 @@
+#include "train/trainer.h"
+
+#include "splat/rasterizer.h"
+#include "train/checkpoint.h"
+#include "train/initialization.h"
+#include "train/losses.h"
+#include "train/trained_run.h"
+#include "train/view_consistency.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/parallel.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/resource.h>
+
+namespace eogs::train {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Json = nlohmann::json;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::int64_t PeakRssBytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // Linux reports KiB
+}
+
+int Stride(GaussianGroup group, int feature_dim) {
+  switch (group) {
+    case kMeans:
+    case kScaling:
+      return 3;
+    case kFeatures:
+      return feature_dim;
+    case kOpacity:
+      return 1;
+    case kRotation:
+      return 4;
+    default:
+      return 0;
+  }
+}
+
+std::vector<float>& GroupParams(splat::GaussianModel& m, GaussianGroup g) {
+  switch (g) {
+    case kMeans:
+      return m.means;
+    case kFeatures:
+      return m.features;
+    case kOpacity:
+      return m.opacity_logits;
+    case kScaling:
+      return m.log_scales;
+    default:
+      return m.quats;
+  }
+}
+
+const std::vector<float>& GroupGrads(const splat::GaussianGrads& g, GaussianGroup group) {
+  switch (group) {
+    case kMeans:
+      return g.dL_dmeans;
+    case kFeatures:
+      return g.dL_dfeatures;
+    case kOpacity:
+      return g.dL_dopacity_logits;
+    case kScaling:
+      return g.dL_dlog_scales;
+    default:
+      return g.dL_dquats;
+  }
+}
+
+double GroupLr(const TrainOptions& o, GaussianGroup g, double spatial_lr_scale) {
+  switch (g) {
+    case kMeans:
+      return o.lr_position * spatial_lr_scale;
+    case kFeatures:
+      return o.lr_features;
+    case kOpacity:
+      return o.lr_opacity;
+    case kScaling:
+      return o.lr_scaling;
+    default:
+      return o.lr_rotation;
+  }
+}
+
+int PopView(TrainState* state, int num_views) {
+  if (state->view_stack.empty())
+    for (int v = 0; v < num_views; ++v) state->view_stack.push_back(v);
+  const auto k = static_cast<std::ptrdiff_t>(state->rng.UniformIndex(state->view_stack.size()));
+  const int view = state->view_stack[static_cast<std::size_t>(k)];
+  state->view_stack.erase(state->view_stack.begin() + k);
+  return view;
+}
+
+// Removes Gaussians whose opacity logit is below the threshold, with their Adam state.
+void Prune(double threshold, TrainState* state) {
+  splat::GaussianModel& m = state->model;
+  std::vector<std::uint8_t> keep(m.size());
+  bool any = false;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    keep[i] = !(m.opacity_logits[i] < threshold);
+    any |= !keep[i];
+  }
+  if (!any) return;
+  for (int g = 0; g < kNumGroups; ++g) {
+    const auto group = static_cast<GaussianGroup>(g);
+    const int stride = Stride(group, m.feature_dim);
+    CompactRows(keep, stride, &GroupParams(m, group));
+    state->gaussian_adam[g].Compact(keep, stride);
+  }
+}
+
+void CheckFinite(const LossTerms& terms, int iteration, const TrainOptions& options) {
+  if (std::isfinite(terms.total)) return;
+  std::ostringstream msg;
+  msg << "train: loss is not finite at iteration " << iteration
+      << "; lower 'train.lr_position' (now " << options.lr_position << ")";
+  throw NumericError(msg.str());
+}
+
+Json LossJson(const LossTerms& t) {
+  return Json{{"total", t.total},
+              {"photometric", t.photometric},
+              {"l1", t.l1},
+              {"ssim", t.ssim},
+              {"opacity", t.opacity},
+              {"shadow_entropy", t.shadow_entropy},
+              {"altitude_consistency_m", t.altitude_consistency_m},
+              {"colour_consistency", t.colour_consistency},
+              {"consistency_pixels", t.consistency_pixels}};
+}
+
+// Keeps the log lines of iterations <= last_iteration (a resumed run continues the log).
+void TruncateLog(const std::string& path, int last_iteration) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string kept, line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const Json j = Json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.contains("iteration")) break;
+    if (j["iteration"].get<int>() > last_iteration) break;
+    kept += line + "\n";
+  }
+  in.close();
+  util::WriteFileAtomically(path, kept);
+}
+
+}  // namespace
+
+std::map<std::string, double> PhaseTimes::AsMap() const {
+  return {{"main_forward", main_forward},
+          {"main_backward", main_backward},
+          {"sun_forward", sun_forward},
+          {"sun_backward", sun_backward},
+          {"perturbed_forward", perturbed_forward},
+          {"perturbed_backward", perturbed_backward},
+          {"losses", losses},
+          {"optimizer", optimizer}};
+}
+
+TrainState InitialTrainState(const TrainingScene& scene, const TrainOptions& options) {
+  TrainState state;
+  state.rng = Rng(options.seed);
+  InitializationOptions init;
+  init.density_per_m3 = options.target_density_per_m3;
+  init.box_margin = options.init_box_margin;
+  init.colour = options.init_colour;
+  init.opacity = options.init_opacity;
+  init.knn = options.init_knn;
+  init.feature_dim = options.FeatureDim();
+  InitializationResult r =
+      InitializeGaussians(scene.min_world, scene.max_world, scene.scale_m, init, &state.rng);
+  state.model = std::move(r.model);
+  state.spatial_lr_scale = r.spatial_lr_scale;
+  state.num_initial = state.model.size();
+  for (int g = 0; g < kNumGroups; ++g)
+    state.gaussian_adam[g] =
+        AdamState<float>(GroupParams(state.model, static_cast<GaussianGroup>(g)).size());
+  const int d = options.FeatureDim();
+  for (std::size_t v = 0; v < scene.views.size(); ++v) {
+    state.appearances.push_back(ViewAppearance::Identity(d, options.in_shadow_init));
+    state.colour_adam.emplace_back(static_cast<std::size_t>(d * d + d));
+    state.in_shadow_adam.emplace_back(static_cast<std::size_t>(d));
+  }
+  return state;
+}
+
+TrainReport RunIterations(const TrainingScene& scene,
+                          const TrainOptions& options,
+                          const TrainControl& control,
+                          TrainState* state) {
+  const auto run_start = Clock::now();
+  const int d = options.FeatureDim();
+  const int num_views = static_cast<int>(scene.views.size());
+  EOGS_CHECK(num_views > 0);
+  EOGS_CHECK_EQ(state->appearances.size(), scene.views.size());
+  TrainReport report;
+  report.start_iteration = state->iteration;
+  report.num_initial = state->num_initial;
+  SsimOptions ssim;
+  ssim.window = options.ssim_window;
+  ssim.sigma = options.ssim_sigma;
+  AdamHyper camera_hyper{
+      options.lr_camera, options.adam_beta1, options.adam_beta2, options.camera_adam_eps};
+
+  const std::string log_path =
+      (std::filesystem::path(control.run_dir) / "train_log.jsonl").string();
+  if (state->iteration > 0) TruncateLog(log_path, state->iteration);
+  std::ofstream log(log_path, state->iteration > 0 ? std::ios::app : std::ios::trunc);
+  if (!log) throw IoError("train: cannot write '" + log_path + "'");
+
+  splat::RenderState main_state, sun_state, perturbed_state;
+  const int total = options.iterations - state->iteration;
+  const int tail = std::max(1, total / 10);
+  double first_sum = 0, last_sum = 0;
+  int first_count = 0, last_count = 0;
+
+  for (int it = state->iteration + 1; it <= options.iterations; ++it) {
+    PhaseTimes t;
+    LossTerms terms;
+    const int v = PopView(state, num_views);
+    const TrainingView& view = scene.views[v];
+    const ViewAppearance& appearance = state->appearances[v];
+    splat::RenderSettings settings;
+    settings.background.resize(d);
+    for (int c = 0; c < d; ++c) settings.background[c] = static_cast<float>(state->rng.Uniform());
+    settings.background_altitude_m = static_cast<float>(scene.min_altitude_m);
+    const bool shadows = it > options.shadow_start_iteration;
+    const bool consistency = it > options.consistency_start_iteration;
+    double delta_u = 0, delta_v = 0;
+    if (consistency) {
+      delta_u = std::clamp(state->rng.Normal(), -1.0, 1.0) * options.perturbation_extent;
+      delta_v = std::clamp(state->rng.Normal(), -1.0, 1.0) * options.perturbation_extent;
+    }
+    const splat::GaussianModel& model = state->model;
+
+    // ---- forward ----
+    auto t0 = Clock::now();
+    const splat::RenderOutput main =
+        splat::RasterizeForward(model, view.camera, settings, &main_state);
+    t.main_forward = MsSince(t0);
+    splat::RenderOutput sun;
+    if (shadows) {
+      t0 = Clock::now();
+      sun = splat::RasterizeForward(model, view.sun_camera, settings, &sun_state);
+      t.sun_forward = MsSince(t0);
+    }
+    const camera::AffineCamera perturbed_camera = PerturbedCamera(view.camera, delta_u, delta_v);
+    splat::RenderOutput perturbed;
+    if (consistency) {
+      t0 = Clock::now();
+      perturbed = splat::RasterizeForward(model, perturbed_camera, settings, &perturbed_state);
+      t.perturbed_forward = MsSince(t0);
+    }
+
+    // ---- losses and their gradients w.r.t. the renders ----
+    t0 = Clock::now();
+    const int h = view.camera.height, w = view.camera.width;
+    splat::RenderOutputGrads main_grads, sun_grads, perturbed_grads;
+    main_grads.dL_dfeatures = util::ImageF(d, h, w);
+    main_grads.dL_daltitude_m = util::ImageF(1, h, w);
+    util::ImageF shadow, dL_dshadow;
+    if (shadows) {
+      ShadowFactor(main.altitude_m, sun.altitude_m, view.shadow, &shadow);
+      dL_dshadow = util::ImageF(1, h, w);
+    }
+    util::ImageF shaded;
+    ApplyAppearance(appearance, main.features, shadows ? &shadow : nullptr, &shaded);
+    util::ImageF dL_dshaded(shaded.channels(), h, w);
+    const PhotometricLossValue photo = PhotometricLoss(
+        shaded, view.target, options.lambda_dssim, ssim, options.weight_photometric, &dL_dshaded);
+    terms.photometric = photo.total;
+    terms.l1 = photo.l1;
+    terms.ssim = photo.ssim;
+    if (shadows)
+      terms.shadow_entropy = ShadowEntropyLoss(shadow, options.weight_shadow_entropy, &dL_dshadow);
+    AppearanceGrads appearance_grads = AppearanceGrads::ZerosLike(appearance);
+    ApplyAppearanceBackward(appearance,
+                            main.features,
+                            shadows ? &shadow : nullptr,
+                            dL_dshaded,
+                            &main_grads.dL_dfeatures,
+                            shadows ? &dL_dshadow : nullptr,
+                            &appearance_grads);
+    if (shadows) {
+      sun_grads.dL_daltitude_m = util::ImageF(1, view.sun_camera.height, view.sun_camera.width);
+      ShadowFactorBackward(main.altitude_m,
+                           sun.altitude_m,
+                           view.shadow,
+                           dL_dshadow,
+                           &main_grads.dL_daltitude_m,
+                           &sun_grads.dL_daltitude_m);
+    }
+    if (consistency) {
+      perturbed_grads.dL_dfeatures = util::ImageF(d, h, w);
+      perturbed_grads.dL_daltitude_m = util::ImageF(1, h, w);
+      ViewConsistencyOptions vc;
+      vc.delta_u = delta_u;
+      vc.delta_v = delta_v;
+      vc.altitude_tolerance_m = options.consistency_tolerance_m;
+      vc.out_of_frame_altitude_m = options.out_of_frame_altitude_m;
+      vc.weight_altitude = options.weight_altitude_consistency;
+      vc.weight_colour = options.weight_colour_consistency;
+      const ViewConsistencyValue c =
+          ViewConsistencyLoss(main.features,
+                              main.altitude_m,
+                              perturbed.features,
+                              perturbed.altitude_m,
+                              vc,
+                              ViewConsistencyGrads<float>{&main_grads.dL_dfeatures,
+                                                          &main_grads.dL_daltitude_m,
+                                                          &perturbed_grads.dL_dfeatures,
+                                                          &perturbed_grads.dL_daltitude_m});
+      terms.altitude_consistency_m = c.altitude_m;
+      terms.colour_consistency = c.colour;
+      terms.consistency_pixels = c.num_valid;
+    }
+    splat::GaussianGrads grads = splat::GaussianGrads::ZerosLike(model);
+    terms.opacity = OpacitySparsityLoss(model.opacity_logits,
+                                        state->num_initial,
+                                        options.weight_opacity,
+                                        &grads.dL_dopacity_logits);
+    terms.total = options.weight_photometric * terms.photometric +
+                  options.weight_opacity * terms.opacity +
+                  options.weight_shadow_entropy * terms.shadow_entropy +
+                  options.weight_altitude_consistency * terms.altitude_consistency_m +
+                  options.weight_colour_consistency * terms.colour_consistency;
+    t.losses = MsSince(t0);
+    CheckFinite(terms, it, options);
+
+    // ---- backward through the renders ----
+    t0 = Clock::now();
+    splat::RasterizeBackward(model, view.camera, settings, main_state, main_grads, &grads, nullptr);
+    t.main_backward = MsSince(t0);
+    if (shadows) {
+      t0 = Clock::now();
+      splat::RasterizeBackward(
+          model, view.sun_camera, settings, sun_state, sun_grads, &grads, nullptr);
+      t.sun_backward = MsSince(t0);
+    }
+    if (consistency) {
+      t0 = Clock::now();
+      splat::RasterizeBackward(
+          model, perturbed_camera, settings, perturbed_state, perturbed_grads, &grads, nullptr);
+      t.perturbed_backward = MsSince(t0);
+    }
+
+    // ---- optimiser (no step on the last iteration) and pruning ----
+    t0 = Clock::now();
+    if (it < options.iterations) {
+      for (int g = 0; g < kNumGroups; ++g) {
+        const auto group = static_cast<GaussianGroup>(g);
+        const AdamHyper hyper{GroupLr(options, group, state->spatial_lr_scale),
+                              options.adam_beta1,
+                              options.adam_beta2,
+                              options.adam_eps};
+        state->gaussian_adam[g].Step(
+            hyper, GroupGrads(grads, group), &GroupParams(state->model, group));
+      }
+      ViewAppearance& app = state->appearances[v];
+      std::vector<double> colour = app.colour_matrix;
+      colour.insert(colour.end(), app.colour_bias.begin(), app.colour_bias.end());
+      std::vector<double> colour_grad = appearance_grads.dL_dcolour_matrix;
+      colour_grad.insert(colour_grad.end(),
+                         appearance_grads.dL_dcolour_bias.begin(),
+                         appearance_grads.dL_dcolour_bias.end());
+      state->colour_adam[v].Step(camera_hyper, colour_grad, &colour);
+      std::copy(colour.begin(), colour.begin() + d * d, app.colour_matrix.begin());
+      std::copy(colour.begin() + d * d, colour.end(), app.colour_bias.begin());
+      // γ has a gradient only when the shadow path exists (torch skips parameters without one).
+      if (shadows)
+        state->in_shadow_adam[v].Step(camera_hyper, appearance_grads.dL_din_shadow, &app.in_shadow);
+    }
+    Prune(options.prune_opacity_logit, state);
+    t.optimizer = MsSince(t0);
+    state->iteration = it;
+
+    // ---- bookkeeping ----
+    report.phase_ms.main_forward += t.main_forward;
+    report.phase_ms.main_backward += t.main_backward;
+    report.phase_ms.sun_forward += t.sun_forward;
+    report.phase_ms.sun_backward += t.sun_backward;
+    report.phase_ms.perturbed_forward += t.perturbed_forward;
+    report.phase_ms.perturbed_backward += t.perturbed_backward;
+    report.phase_ms.losses += t.losses;
+    report.phase_ms.optimizer += t.optimizer;
+    const int done = it - report.start_iteration;
+    if (done <= tail) {
+      first_sum += terms.photometric;
+      ++first_count;
+    }
+    if (done > total - tail) {
+      last_sum += terms.photometric;
+      ++last_count;
+    }
+    report.final_losses = terms;
+    Json line{{"iteration", it},
+              {"view", view.name},
+              {"loss", LossJson(terms)},
+              {"num_gaussians", state->model.size()},
+              {"time_ms", t.AsMap()}};
+    log << line.dump() << "\n";
+    if (options.checkpoint_every > 0 && it % options.checkpoint_every == 0 &&
+        it < options.iterations) {
+      log.flush();
+      SaveCheckpoint(*state,
+                     options,
+                     scene,
+                     (std::filesystem::path(control.run_dir) / "checkpoint.bin").string());
+    }
+    if (control.progress &&
+        !control.progress(static_cast<double>(it) / options.iterations, "train"))
+      throw Error("train: cancelled at iteration " + std::to_string(it));
+  }
+  log.flush();
+  report.iterations = state->iteration;
+  report.num_final = state->model.size();
+  report.photometric_first = first_count ? first_sum / first_count : 0;
+  report.photometric_last = last_count ? last_sum / last_count : 0;
+  report.wall_time_s = MsSince(run_start) / 1000.0;
+  report.peak_rss_bytes = PeakRssBytes();
+  return report;
+}
+
+TrainReport Train(const TrainingScene& scene,
+                  const TrainOptions& options,
+                  const TrainControl& control) {
+  options.Check();
+  std::filesystem::create_directories(control.run_dir);
+  util::ThreadLimit limit(options.threads);
+  TrainState state;
+  TrainOptions effective = options;
+  if (!control.resume_from.empty()) {
+    const std::string path =
+        (std::filesystem::path(control.resume_from) / "checkpoint.bin").string();
+    effective = LoadCheckpoint(path, scene, &state);
+    effective.iterations = options.iterations;
+    effective.checkpoint_every = options.checkpoint_every;
+    effective.threads = options.threads;
+    effective.Check();
+    if (state.iteration >= effective.iterations)
+      throw ConfigError("train: the checkpoint is at iteration " + std::to_string(state.iteration) +
+                        "; 'train.iterations' must exceed it "
+                        "(train.iterations=" +
+                        std::to_string(effective.iterations) + ") [" + path + "]");
+    if (std::filesystem::absolute(control.resume_from) !=
+        std::filesystem::absolute(control.run_dir)) {
+      const std::string src =
+          (std::filesystem::path(control.resume_from) / "train_log.jsonl").string();
+      if (std::filesystem::exists(src))
+        std::filesystem::copy_file(src,
+                                   std::filesystem::path(control.run_dir) / "train_log.jsonl",
+                                   std::filesystem::copy_options::overwrite_existing);
+    }
+  } else {
+    state = InitialTrainState(scene, effective);
+  }
+  const TrainReport report = RunIterations(scene, effective, control, &state);
+  WriteTrainedRun(scene, effective, state, report, control.scene_manifest, control.run_dir);
+  return report;
+}
+
+}  // namespace eogs::train

@@ -1,0 +1,193 @@
+#include "train/trainer.h"
+
+#include "synthetic_scene.h"
+#include "test_support.h"
+
+#include "train/checkpoint.h"
+#include "train/trained_run.h"
+#include "util/error.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace eogs::train {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ReadBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Short schedule with every term switched on early, so a few dozen iterations cover them all.
+TrainOptions ShortOptions(int iterations) {
+  TrainOptions o;
+  o.iterations = iterations;
+  o.shadow_start_iteration = 5;
+  o.consistency_start_iteration = 5;
+  o.threads = 2;
+  o.seed = 42;
+  return o;
+}
+
+TEST(Trainer, InitialStateFollowsMethod) {
+  const TrainOptions o = ShortOptions(1);
+  const TrainingScene scene = testing::SyntheticScene(o);
+  const TrainState s = InitialTrainState(scene, o);
+  // N_drawn = floor(0.13·8·12³) = 1797; the kept share is the 1.1× box's share of [−1, 1]³:
+  // 1.76 × 1.76 × (1.1 · 5/12) / 8, i.e. about 319 Gaussians.
+  const double expected = 1797 * 1.76 * 1.76 * (1.1 * 5.0 / 12.0) / 8.0;
+  EXPECT_NEAR(static_cast<double>(s.model.size()), expected, 5 * std::sqrt(expected));
+  EXPECT_EQ(s.num_initial, s.model.size());
+  EXPECT_NEAR(splat::Sigmoid(s.model.opacity_logits[0]), 0.01, 1e-6);
+  EXPECT_NEAR(splat::FeatureToColour(s.model.features[5]), 1.1, 1e-6);
+  EXPECT_EQ(s.model.quats[0], 1.0f);
+  EXPECT_GT(s.spatial_lr_scale, 1.0);
+  EXPECT_LT(s.spatial_lr_scale, 4.0);
+  ASSERT_EQ(s.appearances.size(), 3u);
+  EXPECT_EQ(s.appearances[0].in_shadow[0], 0.05);
+}
+
+TEST(Trainer, PhotometricLossFallsAndPruningRuns) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(150);
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  const TrainReport r = Train(scene, o, control);
+  EXPECT_EQ(r.iterations, 150);
+  EXPECT_LT(r.photometric_last, 0.7 * r.photometric_first)
+      << r.photometric_first << " -> " << r.photometric_last;
+  EXPECT_LT(r.num_final, r.num_initial);  // pruning at logit −6 removed some
+  EXPECT_GT(r.final_losses.consistency_pixels, 0);
+  EXPECT_GT(r.final_losses.shadow_entropy, 0);
+  // One log line per iteration with the terms and the phase times.
+  std::ifstream log(dir / "train_log.jsonl");
+  std::string line, last;
+  int lines = 0;
+  while (std::getline(log, line)) {
+    ++lines;
+    last = line;
+  }
+  EXPECT_EQ(lines, 150);
+  const auto j = nlohmann::json::parse(last);
+  EXPECT_EQ(j["iteration"], 150);
+  EXPECT_TRUE(j["loss"].contains("colour_consistency"));
+  EXPECT_TRUE(j["time_ms"].contains("sun_forward"));
+  const auto report = nlohmann::json::parse(ReadBytes(dir / "train_report.json"));
+  EXPECT_EQ(report["iterations"], 150);
+  EXPECT_GT(report["peak_rss_bytes"].get<double>(), 0);
+}
+
+TEST(Trainer, SameSeedAndThreadsGiveSameBytes) {
+  test::TempDir a, b;
+  const TrainOptions o = ShortOptions(30);
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl ca, cb;
+  ca.run_dir = a.path().string();
+  cb.run_dir = b.path().string();
+  Train(scene, o, ca);
+  Train(scene, o, cb);
+  EXPECT_EQ(ReadBytes(a / "model.ply"), ReadBytes(b / "model.ply"));
+  EXPECT_EQ(ReadBytes(a / "cameras.json"), ReadBytes(b / "cameras.json"));
+  TrainOptions other = o;
+  other.seed = 43;
+  test::TempDir c;
+  TrainControl cc;
+  cc.run_dir = c.path().string();
+  Train(scene, other, cc);
+  EXPECT_NE(ReadBytes(a / "model.ply"), ReadBytes(c / "model.ply"));
+}
+
+TEST(Trainer, ResumedRunEqualsUninterruptedRun) {
+  test::TempDir full, resumed;
+  TrainOptions o = ShortOptions(30);
+  o.checkpoint_every = 17;  // one checkpoint, at iteration 17 (after shadows/consistency start)
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl c1;
+  c1.run_dir = full.path().string();
+  Train(scene, o, c1);
+  ASSERT_TRUE(std::filesystem::exists(full / "checkpoint.bin"));
+  TrainControl c2;
+  c2.run_dir = resumed.path().string();
+  c2.resume_from = full.path().string();
+  const TrainReport r = Train(scene, o, c2);
+  EXPECT_EQ(r.start_iteration, 17);
+  EXPECT_EQ(ReadBytes(full / "model.ply"), ReadBytes(resumed / "model.ply"));
+  EXPECT_EQ(ReadBytes(full / "cameras.json"), ReadBytes(resumed / "cameras.json"));
+  // The log of the resumed run holds every iteration once.
+  std::ifstream log(resumed / "train_log.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  EXPECT_EQ(lines, 30);
+}
+
+TEST(Checkpoint, RejectsOtherScenesAndForeignFiles) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(1);
+  TrainingScene scene = testing::SyntheticScene(o);
+  const TrainState s = InitialTrainState(scene, o);
+  const std::string path = (dir / "checkpoint.bin").string();
+  SaveCheckpoint(s, o, scene, path);
+  TrainState loaded;
+  const TrainOptions lo = LoadCheckpoint(path, scene, &loaded);
+  EXPECT_EQ(lo.seed, 42u);
+  EXPECT_EQ(loaded.model.means, s.model.means);
+  EXPECT_EQ(loaded.rng.SaveState(), s.rng.SaveState());
+  scene.views[1].name = "other";
+  try {
+    LoadCheckpoint(path, scene, &loaded);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("other training views"));
+  }
+  std::ofstream(dir / "bad.bin") << "not a checkpoint";
+  EXPECT_THROW(LoadCheckpoint((dir / "bad.bin").string(), scene, &loaded), InputError);
+}
+
+TEST(TrainedRun, PlyRoundTripAndLoad) {
+  test::TempDir dir;
+  const TrainOptions o = ShortOptions(3);
+  TrainingScene scene = testing::SyntheticScene(o);
+  scene.center_utm = Eigen::Vector3d(435000, 3355000, 0);
+  scene.epsg = 32617;
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  Train(scene, o, control);
+  const std::string ply = ReadBytes(dir / "model.ply");
+  EXPECT_THAT(ply, HasSubstr("comment utm_offset_m 435000 3355000 0"));
+  EXPECT_THAT(ply, HasSubstr("property float f_dc_0"));
+  EXPECT_THAT(ply, HasSubstr("property float rot_3"));
+  const TrainedRun run = LoadTrainedRun(dir.path().string());
+  EXPECT_EQ(run.view_names.size(), 3u);
+  EXPECT_EQ(run.options.iterations, 3);
+  EXPECT_DOUBLE_EQ(run.scale_m, 12.0);
+  EXPECT_FALSE(run.manifest.has_value());
+  ASSERT_GT(run.model.size(), 100u);
+  EXPECT_EQ(run.model.feature_dim, 3);
+  EXPECT_EQ(&run.AppearanceFor("synthetic_1"), &run.appearances[1]);
+  EXPECT_EQ(&run.AppearanceFor("nadir"), &run.test_appearance);
+  const AppearanceRender r = RenderWithAppearance(run,
+                                                  scene.views[0].camera,
+                                                  Eigen::Vector3d(0.4, -0.3, 1.0) / 12.0,
+                                                  run.AppearanceFor("synthetic_0"));
+  EXPECT_EQ(r.shaded.channels(), 3);
+  EXPECT_EQ(r.altitude_m.width(), 32);
+  splat::GaussianModel back = ReadGaussianPly((dir / "model.ply").string(), 12.0);
+  WriteGaussianPly(back, 12.0, scene.center_utm, scene.epsg, (dir / "again.ply").string());
+  const splat::GaussianModel again = ReadGaussianPly((dir / "again.ply").string(), 12.0);
+  for (std::size_t i = 0; i < back.means.size(); ++i)
+    EXPECT_NEAR(again.means[i], back.means[i], 1e-6);
+}
+
+}  // namespace
+}  // namespace eogs::train

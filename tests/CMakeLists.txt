@@ -44,9 +44,17 @@ eogs_add_test(MODULE train
     unit/train/adam_test.cc
     unit/train/appearance_test.cc
     unit/train/initialization_test.cc
+    unit/train/jax_manifest.cc
+    unit/train/jax_training_test.cc
     unit/train/losses_test.cc
     unit/train/train_options_test.cc
     unit/train/trainer_test.cc
     unit/train/training_targets_test.cc
     unit/train/view_consistency_test.cc
-  LIBS eogs_train nlohmann_json::nlohmann_json)
+  LIBS eogs_train nlohmann_json::nlohmann_json GDAL::GDAL)
+
+# Benchmark helper: the JAX_068 manifest with the LiDAR height range (until `eogs prepare`).
+add_executable(eogs_train_make_jax_manifest
+  unit/train/make_jax_manifest_main.cc unit/train/jax_manifest.cc)
+target_include_directories(eogs_train_make_jax_manifest PRIVATE unit/train)
+target_link_libraries(eogs_train_make_jax_manifest PRIVATE eogs_train eogs_warnings)

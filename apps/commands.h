@@ -9,10 +9,12 @@ namespace eogs::app {
 
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
+std::unique_ptr<Command> MakeEvalCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakeVersionCommand,
+    MakeEvalCommand,
 };
 
 }  // namespace eogs::app

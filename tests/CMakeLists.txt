@@ -15,7 +15,10 @@ eogs_add_test(MODULE util
   LIBS eogs_util)
 
 eogs_add_test(MODULE io
-  SRCS unit/io/scene_manifest_test.cc unit/io/image_info_test.cc
+  SRCS
+    unit/io/raster_io_test.cc
+    unit/io/scene_manifest_test.cc
+    unit/io/image_info_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
 eogs_add_test(MODULE splat
@@ -33,6 +36,10 @@ eogs_add_test(MODULE camera
        unit/camera/rpc_model_test.cc
        unit/camera/pixel_convention_test.cc
        unit/camera/local_frame_test.cc
+       unit/camera/scene_frame_test.cc
+       unit/camera/affine_fit_test.cc
+       unit/camera/sun_camera_test.cc
+       unit/camera/triangulation_test.cc
   LIBS eogs_camera GDAL::GDAL GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
@@ -58,3 +65,13 @@ add_executable(eogs_train_make_jax_manifest
   unit/train/make_jax_manifest_main.cc unit/train/jax_manifest.cc)
 target_include_directories(eogs_train_make_jax_manifest PRIVATE unit/train)
 target_link_libraries(eogs_train_make_jax_manifest PRIVATE eogs_train eogs_warnings)
+
+eogs_add_test(MODULE eval
+  SRCS unit/eval/registration_test.cc unit/eval/dsm_metrics_test.cc
+       unit/eval/dsm_evaluation_test.cc
+  LIBS eogs_eval eogs_io GDAL::GDAL)
+
+# `eogs eval` as a user meets it: outputs, schema, exit codes and messages on bad input.
+eogs_add_test(MODULE eval_cli LABEL cli
+  SRCS cli/eval_cli_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -9,11 +9,13 @@ namespace eogs::app {
 
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
+std::unique_ptr<Command> MakeTrainCommand();
 std::unique_ptr<Command> MakeEvalCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakeVersionCommand,
+    MakeTrainCommand,
     MakeEvalCommand,
 };
 

@@ -64,7 +64,7 @@ eogs_add_test(MODULE train
 add_executable(eogs_train_make_jax_manifest
   unit/train/make_jax_manifest_main.cc unit/train/jax_manifest.cc)
 target_include_directories(eogs_train_make_jax_manifest PRIVATE unit/train)
-target_link_libraries(eogs_train_make_jax_manifest PRIVATE eogs_train eogs_warnings)
+target_link_libraries(eogs_train_make_jax_manifest PRIVATE eogs_train GDAL::GDAL eogs_warnings)
 
 eogs_add_test(MODULE eval
   SRCS unit/eval/registration_test.cc unit/eval/dsm_metrics_test.cc
@@ -75,3 +75,9 @@ eogs_add_test(MODULE eval
 eogs_add_test(MODULE eval_cli LABEL cli
   SRCS cli/eval_cli_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+
+# `eogs train` as a user meets it: outputs, resume, exit codes and messages on bad input.
+eogs_add_test(MODULE train_cli LABEL cli
+  SRCS cli/train_cli_test.cc unit/train/jax_manifest.cc
+  LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
+target_include_directories(eogs_train_cli_test PRIVATE unit/train)

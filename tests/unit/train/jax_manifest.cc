@@ -1,12 +1,17 @@
 #include "jax_manifest.h"
 
 #include "camera/affine_fit.h"
+#include "camera/pixel_convention.h"
 #include "camera/scene_frame.h"
 #include "camera/sun_camera.h"
 #include "io/dataset_json.h"
+#include "io/image_info.h"
 #include "util/error.h"
 
+#include <gdal.h>
+
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 
@@ -97,6 +102,55 @@ io::SceneManifest MakeJaxManifest(const std::filesystem::path& jax_dir,
     m.views.push_back(std::move(v));
   }
   m.nadir = camera::NadirCamera(frame, metas[0].width, metas[0].height);
+  return m;
+}
+
+io::SceneManifest MakeCroppedJaxManifest(const std::filesystem::path& jax_dir,
+                                         const std::filesystem::path& out_dir,
+                                         int crop,
+                                         int num_train_views,
+                                         double box_half_m) {
+  io::SceneManifest m = MakeJaxManifest(jax_dir);
+  std::filesystem::create_directories(out_dir);
+  int kept = 0;
+  for (io::ManifestView& v : m.views) {
+    if (v.split != "train" || kept == num_train_views) {
+      v.split = "unused";
+      continue;
+    }
+    ++kept;
+    const Eigen::Vector3d uva = v.camera.Project(Eigen::Vector3d::Zero());
+    const int col0 = static_cast<int>(
+        std::lround(camera::PixelFromNormalized(uva[0], v.camera.width) - crop / 2));
+    const int row0 = static_cast<int>(
+        std::lround(camera::PixelFromNormalized(uva[1], v.camera.height) - crop / 2));
+    const util::ImageF dn = io::ReadImagePixels(v.image_path).dn;
+    const std::string path = (out_dir / (v.name + ".tif")).string();
+    GDALDriverH driver = GDALGetDriverByName("GTiff");
+    GDALDatasetH ds =
+        GDALCreate(driver, path.c_str(), crop, crop, dn.channels(), GDT_Byte, nullptr);
+    if (!ds) throw IoError("test: cannot create '" + path + "'");
+    std::vector<std::uint8_t> row(crop);
+    for (int c = 0; c < dn.channels(); ++c) {
+      GDALRasterBandH band = GDALGetRasterBand(ds, c + 1);
+      for (int y = 0; y < crop; ++y) {
+        for (int x = 0; x < crop; ++x)
+          row[x] = static_cast<std::uint8_t>(dn.at(c, row0 + y, col0 + x));
+        if (GDALRasterIO(band, GF_Write, 0, y, crop, 1, row.data(), crop, 1, GDT_Byte, 0, 0) !=
+            CE_None)
+          throw IoError("test: cannot write '" + path + "'");
+      }
+    }
+    GDALClose(ds);
+    v.image_path = path;
+    v.width = v.height = crop;
+    v.camera = CropCamera(v.camera, col0, row0, crop, crop);
+    v.sun_camera = camera::MakeSunCamera(v.camera, v.sun.azimuth_deg, v.sun.elevation_deg).camera;
+  }
+  const double half = box_half_m / m.frame.scale_m;
+  m.frame.min_world.head<2>() = Eigen::Vector2d(-half, -half);
+  m.frame.max_world.head<2>() = Eigen::Vector2d(half, half);
+  io::WriteSceneManifest(m, (out_dir / "scene.json").string());
   return m;
 }
 

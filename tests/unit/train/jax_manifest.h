@@ -23,4 +23,15 @@ io::SceneManifest MakeJaxManifest(const std::filesystem::path& jax_dir,
 camera::AffineCamera CropCamera(
     const camera::AffineCamera& camera, int col0, int row0, int width, int height);
 
+// A small version of the scene for tests: the first `num_train_views` training views cropped to
+// `crop` × `crop` px about the projection of the scene centre, written as 8-bit GeoTIFFs into
+// out_dir (GDAL), with cropped affine and sun cameras, every other view "unused", and the frame's
+// box shrunk to a (box_half_m · 2) m square about the centre (so initialisation stays small).
+// Writes out_dir/scene.json and returns the manifest. Needs GDALAllRegister() first.
+io::SceneManifest MakeCroppedJaxManifest(const std::filesystem::path& jax_dir,
+                                         const std::filesystem::path& out_dir,
+                                         int crop,
+                                         int num_train_views,
+                                         double box_half_m = 25.0);
+
 }  // namespace eogs::train::testing

@@ -12,6 +12,7 @@
 #include "util/error.h"
 
 #include <cstdio>
+#include <malloc.h>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,12 @@ class TrainCommand : public Command {
     if (checkpoint_every_) options.checkpoint_every = *checkpoint_every_;
     options.Check(config_.empty() ? "command line" : config_);
 
+    // Keep freed memory in the heap: every iteration allocates and frees renders, gradient
+    // images and per-Gaussian buffers of many MB, and glibc would otherwise return them to the
+    // OS, so each iteration paid page faults on first touch (measured: SSIM on 800 × 800 × 3
+    // went from 1.26 s to 0.26 s per forward+backward on this machine).
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     const io::SceneManifest manifest = io::ReadSceneManifest(scene_);
     const train::TrainingScene scene = train::LoadTrainingScene(manifest, options);
     ProgressPrinter printer(global.progress);

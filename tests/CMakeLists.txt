@@ -81,3 +81,7 @@ eogs_add_test(MODULE train_cli LABEL cli
   SRCS cli/train_cli_test.cc unit/train/jax_manifest.cc
   LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_train_cli_test PRIVATE unit/train)
+
+# Benchmark (run on purpose, not a test): time of the training-loss phase on JAX-sized views.
+add_executable(eogs_train_losses_bench unit/train/train_losses_bench.cc)
+target_link_libraries(eogs_train_losses_bench PRIVATE eogs_train eogs_warnings)

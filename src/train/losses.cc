@@ -42,12 +42,13 @@ void GaussianFilter(
     for (std::size_t y = y0; y < y1; ++y) {
       const T* row = in + y * width;
       T* t = tmp + y * width;
-      for (int x = 0; x < width; ++x) {
-        const int k0 = std::max(0, r - x);
-        const int k1 = std::min(k_size, width - x + r);
-        T acc = 0;
-        for (int k = k0; k < k1; ++k) acc += kernel[k] * row[x + k - r];
-        t[x] = acc;
+      std::fill(t, t + width, T(0));
+      // Tap k reads row[x + k − r]; the valid x range keeps it inside the row (zero padding).
+      for (int k = 0; k < k_size; ++k) {
+        const int x0 = std::max(0, r - k);
+        const int x1 = std::min(width, width + r - k);
+        const T g = kernel[k];
+        for (int x = x0; x < x1; ++x) t[x] += g * row[x + k - r];
       }
     }
   });

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <malloc.h>
 #include <vector>
 
 namespace {
@@ -40,6 +41,9 @@ double MedianMs(const std::function<void()>& f, int reps = 5) {
 
 int main(int argc, char** argv) {
   using namespace eogs::train;
+  // As `eogs train`: keep freed memory in the heap (no page faults on re-allocation).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   eogs::util::ThreadLimit limit(argc > 1 ? std::atoi(argv[1]) : 0);
   const int h = 800, w = 800;
   Rng rng(1);

@@ -16,9 +16,11 @@ eogs_add_test(MODULE util
 
 eogs_add_test(MODULE io
   SRCS
-    unit/io/raster_io_test.cc
-    unit/io/scene_manifest_test.cc
     unit/io/image_info_test.cc
+    unit/io/metadata_text_test.cc
+    unit/io/raster_io_test.cc
+    unit/io/image_writer_test.cc
+    unit/io/scene_manifest_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
 eogs_add_test(MODULE splat
@@ -43,7 +45,7 @@ eogs_add_test(MODULE camera
   LIBS eogs_camera GDAL::GDAL GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
-  target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
 eogs_add_test(MODULE train
@@ -75,6 +77,21 @@ eogs_add_test(MODULE eval
 eogs_add_test(MODULE eval_cli LABEL cli
   SRCS cli/eval_cli_test.cc
   LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+eogs_add_test(MODULE synth
+  SRCS unit/synth/synth_test.cc
+  LIBS eogs_synth eogs_io eogs_camera GDAL::GDAL)
+
+eogs_add_test(MODULE match
+  SRCS unit/match/jax_tie_points_test.cc unit/match/tracks_test.cc
+  LIBS eogs_match eogs_io eogs_camera GDAL::GDAL)
+
+eogs_add_test(MODULE pipeline
+  SRCS unit/pipeline/prepare_test.cc
+  LIBS eogs_pipeline GDAL::GDAL)
+
+eogs_add_test(MODULE prepare_cli LABEL cli
+  SRCS cli/prepare_cli_test.cc
+  LIBS eogs_util)
 
 # `eogs train` as a user meets it: outputs, resume, exit codes and messages on bad input.
 eogs_add_test(MODULE train_cli LABEL cli

@@ -1,12 +1,13 @@
 eogs_add_module(NAME io
   SRCS
-    gdal_raii.cc
-    raster_io.cc
-    scene_manifest.cc
-    metadata_text.cc
-    rpc_io.cc
-    sun_io.cc
     dataset_json.cc
+    gdal_raii.cc
     image_info.cc
-  PUBLIC eogs_util
+    image_writer.cc
+    metadata_text.cc
+    raster_io.cc
+    rpc_io.cc
+    scene_manifest.cc
+    sun_io.cc
+  PUBLIC eogs_camera eogs_util
   PRIVATE GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 namespace eogs::io {
 namespace {
@@ -23,6 +24,12 @@ namespace fs = std::filesystem;
 
 bool IsJsonPath(const std::string& path) {
   return EqualsIgnoringCase(fs::path(path).extension().string(), ".json");
+}
+
+std::string FormatDegrees(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
 }
 
 // Rows read per RasterIO call while scanning: bounded memory on large scenes.
@@ -88,6 +95,35 @@ PixelValidity ScanPixels(GDALDataset& dataset, const std::string& path) {
   validity.min_dn = std::isfinite(min_dn) ? min_dn : 0;
   validity.max_dn = std::isfinite(max_dn) ? max_dn : 0;
   return validity;
+}
+
+// Without a full scan, the first and last rows are still read: a truncated file fails there.
+void ReadEdgeRows(GDALDataset& dataset, const std::string& path) {
+  const int width = dataset.GetRasterXSize();
+  const int bands = dataset.GetRasterCount();
+  std::vector<float> row(static_cast<std::size_t>(width) * bands);
+  ScopedGdalErrorCapture capture;
+  for (const int y : {0, dataset.GetRasterYSize() - 1}) {
+    if (dataset.RasterIO(GF_Read,
+                         0,
+                         y,
+                         width,
+                         1,
+                         row.data(),
+                         width,
+                         1,
+                         GDT_Float32,
+                         bands,
+                         nullptr,
+                         0,
+                         0,
+                         0,
+                         nullptr) != CE_None) {
+      throw InputError("io: cannot read the pixels of '" + path +
+                       "'; expected a complete raster, the file may be truncated (rows=" +
+                       std::to_string(y) + ", GDAL: " + capture.last_error() + ") [" + path + "]");
+    }
+  }
 }
 
 // 8 for Byte; for 16-bit storage the declared depth (GDAL NBITS, else the NITF ABPP), else the
@@ -236,7 +272,7 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
       throw ConfigError(std::string("info: sun angle out of range; expected ") +
                         (bad_el ? "an elevation in (0, 90]" : "an azimuth in [0, 360)") +
                         " degrees (" + (bad_el ? "sun_elevation_deg=" : "sun_azimuth_deg=") +
-                        std::to_string(bad_el ? el : az) + ")");
+                        FormatDegrees(bad_el ? el : az) + ")");
     }
     info.sun = SunReading{SunAngles{az, el, kSunSourceUser}, ""};
   } else if (auto own = ReadRasterSunAngles(info.path)) {
@@ -251,7 +287,11 @@ ImageInfo ReadImageInfo(const std::string& input, const ImageInfoOptions& option
     info.acquisition_time = AcquisitionTime{*json->acquisition_time, kSunSourceJson, json->path};
   }
 
-  if (options.scan_pixels) info.validity = ScanPixels(*dataset, info.path);
+  if (options.scan_pixels) {
+    info.validity = ScanPixels(*dataset, info.path);
+  } else {
+    ReadEdgeRows(*dataset, info.path);
+  }
   info.bit_depth = DetectBitDepth(
       *dataset, info.validity.scanned ? std::optional<double>(info.validity.max_dn) : std::nullopt);
 

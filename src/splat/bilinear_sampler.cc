@@ -1,6 +1,6 @@
 #include "splat/bilinear_sampler.h"
 
-#include "splat/pixel_coords.h"
+#include "camera/pixel_convention.h"
 #include "util/check.h"
 #include "util/parallel.h"
 
@@ -29,8 +29,8 @@ struct Axis {
 
 Axis MakeAxis(double u, int size, SamplerPadding padding) {
   Axis a;
-  double p = PixelFromNormalized(u, size);
-  a.dfrac_du = PixelPerNormalized(size);
+  double p = camera::PixelFromNormalized(u, size);
+  a.dfrac_du = camera::PixelsPerNormalizedUnit(size);
   if (padding == SamplerPadding::kBorder) {
     if (p <= 0.0 || p >= size - 1.0) a.dfrac_du = 0.0;
     p = std::clamp(p, 0.0, size - 1.0);

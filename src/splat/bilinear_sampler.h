@@ -1,5 +1,5 @@
 // Differentiable bilinear sampling of a planar image at arbitrary normalised coordinates, with
-// the pixel-centre convention of splat/pixel_coords.h (pixel i at (2i+1)/size − 1; ±1 are the
+// the pixel-centre convention of camera/pixel_convention.h (pixel i at (2i+1)/size − 1; ±1 are the
 // outer pixel edges). Used by shadow mapping (METHOD §3.5), the view-consistency terms (§4.2)
 // and the flow warp (§6.4). Gradients go to the image values and to the coordinates.
 #pragma once

@@ -1,6 +1,6 @@
 // Differentiable tile rasterizer of 3D Gaussians seen by an affine satellite camera
 // (METHOD §3.1–3.4). Per Gaussian: (u, v, a) = A·μ + b; 2D mean in pixels
-// p = ((u+1)·W − 1)/2 (splat/pixel_coords.h); screen covariance Σ₂ = J·Σ·Jᵀ + 0.3 px²·I with the
+// p = ((u+1)·W − 1)/2 (camera/pixel_convention.h); screen covariance Σ₂ = J·Σ·Jᵀ + 0.3 px²·I with the
 // constant Jacobian J = diag(W/2, H/2)·A[0:2, :]; altitude a = A₃·μ + b₃ in metres. Gaussians are
 // composited front to back in order of decreasing altitude (ties: lower index first), with
 //   α = min(0.99, o·exp(−½ dᵀ Σ₂⁻¹ d)),  d = pixel centre − p,
@@ -32,13 +32,17 @@ inline constexpr double kMinTransmittance = 1e-4;  // a pixel stops before T wou
 inline constexpr double kMaxMahalanobisSq = 9.0;   // 3σ support
 inline constexpr int kMaxFeatureDim = 6;           // d ≤ 6
 
-// Inner-loop implementation. Both give the same image up to float round-off.
+// Inner-loop implementation. All give the same image up to float round-off.
 enum class RasterKernel {
-  kVectorized,  // 8×8 tiles, AVX2 (8 pixels of a tile row per instruction); needs tile_size 8.
-                // Falls back to kScalar where the build has no AVX2.
+  kVectorized,  // the widest available of kAvx512 and kAvx2, else kScalar
+  kAvx512,      // 8×8 tiles, two tile rows (16 pixels) per instruction
+  kAvx2,        // 8×8 tiles, one tile row (8 pixels) per instruction
   kScalar,      // straightforward per-pixel loop over the tile list with std::exp (the
-                // portable path and the benchmark's scalar baseline)
+                // portable path and the benchmark's scalar baseline); tile_size 8 or 16
 };
+
+// Whether this build and CPU can run `kernel` (kVectorized and kScalar always can).
+bool RasterKernelAvailable(RasterKernel kernel);
 
 struct RenderSettings {
   std::vector<float> background;       // [d] feature value of transparent pixels (after activation)
@@ -102,6 +106,14 @@ RenderOutput RasterizeForward(const GaussianModel& model,
                               const camera::AffineCamera& camera,
                               const RenderSettings& settings,
                               RenderState* state);
+
+// The same, writing into *output and reusing its image buffers when their shapes match (saves
+// the allocation and page faults of a fresh 800×800×5 output per call).
+void RasterizeForward(const GaussianModel& model,
+                      const camera::AffineCamera& camera,
+                      const RenderSettings& settings,
+                      RenderState* state,
+                      RenderOutput* output);
 
 // Backward of the RasterizeForward call that filled `state` (same model, camera, settings).
 // Adds dL/d(parameters) into *grads (shaped like the model, e.g. GaussianGrads::ZerosLike)

@@ -1,6 +1,6 @@
 #include "splat/reference_rasterizer.h"
 
-#include "splat/pixel_coords.h"
+#include "camera/pixel_convention.h"
 #include "splat/rasterizer.h"
 #include "util/check.h"
 #include "util/parallel.h"
@@ -32,8 +32,8 @@ ReferenceOutput ReferenceRasterize(const GaussianModel& model,
   EOGS_CHECK_EQ(static_cast<int>(background.size()), d);
   const std::size_t n = model.size();
   Eigen::Matrix<double, 2, 3> jacobian;
-  jacobian.row(0) = camera.A.row(0) * PixelPerNormalized(w);
-  jacobian.row(1) = camera.A.row(1) * PixelPerNormalized(h);
+  jacobian.row(0) = camera.A.row(0) * camera::PixelsPerNormalizedUnit(w);
+  jacobian.row(1) = camera.A.row(1) * camera::PixelsPerNormalizedUnit(h);
   std::vector<RefGaussian> gaussians(n);
   for (std::size_t g = 0; g < n; ++g) {
     RefGaussian& r = gaussians[g];
@@ -48,7 +48,8 @@ ReferenceOutput ReferenceRasterize(const GaussianModel& model,
     cov2 += kDilationPx2 * Eigen::Matrix2d::Identity();
     if (!uva.allFinite() || !(cov2.determinant() > 0.0)) continue;
     r.conic = cov2.inverse();
-    r.mean_px = Eigen::Vector2d(PixelFromNormalized(uva[0], w), PixelFromNormalized(uva[1], h));
+    r.mean_px = Eigen::Vector2d(camera::PixelFromNormalized(uva[0], w),
+                                camera::PixelFromNormalized(uva[1], h));
     r.opacity = Sigmoid(model.opacity_logits[g]);
     r.altitude_m = uva[2];
     for (int c = 0; c < d; ++c) r.colour.push_back(FeatureToColour(model.features[g * d + c]));

@@ -43,7 +43,9 @@ TEST(InfoCli, JsonOnAllJax068ViewsMatchesGdalAndJsonSun) {
   EOGS_REQUIRE_JAX068();
   std::vector<std::string> args = {"info", "--json"};
   std::vector<fs::path> tiffs;
-  for (const auto& e : fs::directory_iterator(Jax068Dir() / "images")) tiffs.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(Jax068Dir() / "images")) {
+    if (e.path().extension() == ".tif") tiffs.push_back(e.path());
+  }
   std::sort(tiffs.begin(), tiffs.end());
   ASSERT_EQ(tiffs.size(), 19u);
   for (const auto& t : tiffs) args.push_back(t.string());
@@ -120,6 +122,52 @@ TEST(InfoCli, OutputFileIsWrittenWhole) {
   const json doc = json::parse(ReadText(out));
   EXPECT_EQ(doc["images"][0]["rpc"]["source"], "json");
   EXPECT_EQ(doc["images"][0]["width"], 799);
+  const auto valid = ValidateAgainstSchema(out, "info.schema.json");
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+}
+
+TEST(InfoCli, SidecarAndJaxReportsValidateAgainstSchema) {
+  EOGS_REQUIRE_JAX068();
+  TempDir tmp;
+  MakeRaster(tmp / "dg.tif", 20, 20, 1, "UInt16", 1000);
+  fs::copy_file(RpcSamplesDir() / "md_dg.RPB", tmp / "dg.RPB");
+  const auto out = tmp / "info.json";
+  const auto r = RunEogs({"info",
+                          (tmp / "dg.tif").string(),
+                          (Jax068Dir() / "images" / "JAX_068_005_RGB.tif").string(),
+                          "-o",
+                          out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto valid = ValidateAgainstSchema(out, "info.schema.json");
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+  // The schema is strict: a report without its RPC fails.
+  json doc = json::parse(ReadText(out));
+  doc["images"][0]["rpc"].erase("line_off");
+  WriteText(tmp / "broken.json", doc.dump());
+  EXPECT_NE(ValidateAgainstSchema(tmp / "broken.json", "info.schema.json").exit_code, 0);
+}
+
+TEST(InfoCli, MetadataJsonAssociationRules) {
+  EOGS_REQUIRE_JAX068();
+  TempDir tmp;
+  const auto tif = (Jax068Dir() / "images" / "JAX_068_009_RGB.tif").string();
+  // No JSON: the TIFF has no sun angles; a warning says how to give them.
+  auto r = RunEogs({"info", "--json", "--no-auto-metadata", tif});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(json::parse(r.out)["images"][0]["sun"].is_null());
+  EXPECT_THAT(r.err, HasSubstr("--sun-az"));
+  // --metadata-dir picks <stem>.json there (here the bundle-adjusted folder: same sun angles).
+  r = RunEogs({"info", "--json", "--metadata-dir", (Jax068Dir() / "rpc_ba").string(), tif});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json image = json::parse(r.out)["images"][0];
+  EXPECT_THAT(image["metadata_json"].get<std::string>(), HasSubstr("rpc_ba"));
+  EXPECT_DOUBLE_EQ(image["sun"]["elevation_deg"].get<double>(), 36.0);
+  EXPECT_EQ(image["rpc"]["source"], "geotiff_rpc_tags");  // the raster's own RPC still wins
+  // A copy of the TIFF elsewhere has no JSON beside it.
+  fs::copy_file(tif, tmp / "JAX_068_009_RGB.tif");
+  r = RunEogs({"info", "--json", (tmp / "JAX_068_009_RGB.tif").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(json::parse(r.out)["images"][0]["metadata_json"].is_null());
 }
 
 // --- bad input: exit 2, one ERROR line naming the file and the field, no output file ---------
@@ -158,6 +206,9 @@ TEST(InfoCli, MissingFileNotARasterAndTruncatedFile) {
   ExpectRejected({{(tmp / "absent.tif").string()}, {"absent.tif", "no such file"}}, tmp);
   ExpectRejected({{(tmp / "notes.tif").string()}, {"notes.tif", "as a raster"}}, tmp);
   ExpectRejected({{(tmp / "half.tif").string()}, {"half.tif", "truncated", "rows="}}, tmp);
+  ExpectRejected(
+      {{"--no-pixel-scan", (tmp / "half.tif").string()}, {"half.tif", "truncated", "rows=814"}},
+      tmp);
 }
 
 TEST(InfoCli, RasterWithoutRpcAndUnsupportedRpcFile) {
@@ -165,7 +216,8 @@ TEST(InfoCli, RasterWithoutRpcAndUnsupportedRpcFile) {
   TempDir tmp;
   MakeRaster(tmp / "plain.tif", 8, 8, 1);
   ExpectRejected({{(tmp / "plain.tif").string()},
-                  {"'" + (tmp / "plain.tif").string() + "' has no RPC (GDAL domain \"RPC\")",
+                  {std::string("'").append((tmp / "plain.tif").string()).append("' has no RPC"),
+                   "(GDAL domain \"RPC\")",
                    "put an .RPB or _RPC.TXT beside it"}},
                  tmp);
   const auto unsupported = RpcSamplesDir() / "rpc_unsupported.xml";

@@ -1,6 +1,6 @@
 #include "splat/bilinear_sampler.h"
 
-#include "splat/pixel_coords.h"
+#include "camera/pixel_convention.h"
 
 #include <gtest/gtest.h>
 
@@ -23,8 +23,8 @@ TEST(SampleBilinear, PixelCentresReturnPixelValues) {
   util::ImageF uv(2, 5, 7);
   for (int y = 0; y < 5; ++y) {
     for (int x = 0; x < 7; ++x) {
-      uv.at(0, y, x) = static_cast<float>(NormalizedFromPixel(x, 7));
-      uv.at(1, y, x) = static_cast<float>(NormalizedFromPixel(y, 5));
+      uv.at(0, y, x) = static_cast<float>(camera::NormalizedFromPixel(x, 7));
+      uv.at(1, y, x) = static_cast<float>(camera::NormalizedFromPixel(y, 5));
     }
   }
   for (SamplerPadding padding : {SamplerPadding::kZeros, SamplerPadding::kBorder}) {
@@ -86,7 +86,7 @@ TEST(SampleBilinearBackward, MatchesFiniteDifferences) {
     for (std::size_t i = 0; i < uv.data().size(); ++i) {
       const float saved = uv.data()[i];
       // Bilinear interpolation has kinks at pixel centres: skip coordinates within the step.
-      const double p = PixelFromNormalized(saved, i < uv.plane_size() ? w : h);
+      const double p = camera::PixelFromNormalized(saved, i < uv.plane_size() ? w : h);
       if (std::abs(p - std::round(p)) < 0.02) continue;
       ++checked;
       const float step = 1e-3f;

@@ -2,7 +2,7 @@
 
 #include "test_scenes.h"
 
-#include "splat/pixel_coords.h"
+#include "camera/pixel_convention.h"
 #include "splat/reference_rasterizer.h"
 #include "util/error.h"
 #include "util/parallel.h"
@@ -39,11 +39,18 @@ struct Variant {
   std::string name;
 };
 
-const Variant kVariants[] = {
-    {RasterKernel::kVectorized, 8, true, "vectorized-8-tight"},
-    {RasterKernel::kScalar, 8, true, "scalar-8-tight"},
-    {RasterKernel::kScalar, 16, false, "scalar-16-3sigma"},
-};
+// Every kernel this build can run (the vectorized ones depend on the CPU).
+std::vector<Variant> AvailableVariants() {
+  std::vector<Variant> v = {{RasterKernel::kScalar, 8, true, "scalar-8-tight"},
+                            {RasterKernel::kScalar, 16, false, "scalar-16-3sigma"}};
+  if (RasterKernelAvailable(RasterKernel::kAvx2))
+    v.push_back({RasterKernel::kAvx2, 8, true, "avx2"});
+  if (RasterKernelAvailable(RasterKernel::kAvx512)) {
+    v.push_back({RasterKernel::kAvx512, 8, true, "avx512"});
+  }
+  return v;
+}
+const std::vector<Variant> kVariants = AvailableVariants();
 
 double MaxAbsDiff(const util::ImageF& a, const util::Image<double>& b) {
   EXPECT_EQ(a.data().size(), b.data().size());
@@ -103,8 +110,8 @@ TEST(Forward, GaussianOnTileCornerAndOutsideImage) {
   m.Resize(3, 3);
   const double centres[3][2] = {{7.5, 7.5}, {25.0, 10.0}, {-1.5, 23.8}};  // pixels
   for (int g = 0; g < 3; ++g) {
-    m.means[3 * g] = static_cast<float>(NormalizedFromPixel(centres[g][0], w));
-    m.means[3 * g + 1] = static_cast<float>(NormalizedFromPixel(centres[g][1], h));
+    m.means[3 * g] = static_cast<float>(camera::NormalizedFromPixel(centres[g][0], w));
+    m.means[3 * g + 1] = static_cast<float>(camera::NormalizedFromPixel(centres[g][1], h));
     m.means[3 * g + 2] = 0.1f * g;
     for (int k = 0; k < 3; ++k) m.log_scales[3 * g + k] = static_cast<float>(std::log(2.5 / 12.0));
     m.opacity_logits[g] = 1.0f;
@@ -295,14 +302,18 @@ void ExpectGradientsMatch(int d, RasterKernel kernel, std::uint32_t seed) {
   EXPECT_GT(checked, 50);
 }
 
-TEST(Backward, MatchesFiniteDifferencesVectorizedRgb) {
-  ExpectGradientsMatch(3, RasterKernel::kVectorized, 11);
-}
 TEST(Backward, MatchesFiniteDifferencesScalarRgb) {
   ExpectGradientsMatch(3, RasterKernel::kScalar, 12);
 }
-TEST(Backward, MatchesFiniteDifferencesVectorizedPan) {
-  ExpectGradientsMatch(1, RasterKernel::kVectorized, 13);
+TEST(Backward, MatchesFiniteDifferencesAvx2) {
+  if (!RasterKernelAvailable(RasterKernel::kAvx2)) GTEST_SKIP() << "build has no AVX2 kernel";
+  ExpectGradientsMatch(3, RasterKernel::kAvx2, 11);
+  ExpectGradientsMatch(1, RasterKernel::kAvx2, 14);
+}
+TEST(Backward, MatchesFiniteDifferencesAvx512) {
+  if (!RasterKernelAvailable(RasterKernel::kAvx512)) GTEST_SKIP() << "build has no AVX-512 kernel";
+  ExpectGradientsMatch(3, RasterKernel::kAvx512, 11);
+  ExpectGradientsMatch(1, RasterKernel::kAvx512, 13);
 }
 
 // ---- Determinism ----

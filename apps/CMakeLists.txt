@@ -7,6 +7,7 @@ add_executable(eogs
   info_command.cc
   prepare_command.cc
   synth_command.cc
+  train_command.cc
   version_command.cc)
 target_include_directories(eogs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eogs PRIVATE CLI11::CLI11 GDAL::GDAL PROJ::proj nlohmann_json::nlohmann_json)
@@ -17,3 +18,4 @@ target_link_libraries(eogs PRIVATE eogs_eval)
 target_link_libraries(eogs PRIVATE eogs_splat)
 target_link_libraries(eogs PRIVATE eogs_synth)
 target_link_libraries(eogs PRIVATE eogs_pipeline)
+target_link_libraries(eogs PRIVATE eogs_train)

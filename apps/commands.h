@@ -10,6 +10,7 @@ namespace eogs::app {
 
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakePrepareCommand();
+std::unique_ptr<Command> MakeTrainCommand();
 std::unique_ptr<Command> MakeEvalCommand();
 std::unique_ptr<Command> MakeSynthCommand();
 std::unique_ptr<Command> MakeBenchCommand();
@@ -18,6 +19,7 @@ std::unique_ptr<Command> MakeVersionCommand();
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakePrepareCommand,
+    MakeTrainCommand,
     MakeEvalCommand,
     MakeSynthCommand,
     MakeBenchCommand,

@@ -9,6 +9,7 @@ namespace eogs::app {
 
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeVersionCommand();
+std::unique_ptr<Command> MakeTrainCommand();
 std::unique_ptr<Command> MakeEvalCommand();
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeSynthCommand();
@@ -16,6 +17,7 @@ std::unique_ptr<Command> MakeSynthCommand();
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakeVersionCommand,
+    MakeTrainCommand,
     MakeEvalCommand,
     MakeBenchCommand,
     MakeSynthCommand,

@@ -48,6 +48,26 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
+eogs_add_test(MODULE train
+  SRCS
+    unit/train/adam_test.cc
+    unit/train/appearance_test.cc
+    unit/train/initialization_test.cc
+    unit/train/jax_manifest.cc
+    unit/train/jax_training_test.cc
+    unit/train/losses_test.cc
+    unit/train/train_options_test.cc
+    unit/train/trainer_test.cc
+    unit/train/training_targets_test.cc
+    unit/train/view_consistency_test.cc
+  LIBS eogs_train nlohmann_json::nlohmann_json GDAL::GDAL)
+
+# Benchmark helper: the JAX_068 manifest with the LiDAR height range (until `eogs prepare`).
+add_executable(eogs_train_make_jax_manifest
+  unit/train/make_jax_manifest_main.cc unit/train/jax_manifest.cc)
+target_include_directories(eogs_train_make_jax_manifest PRIVATE unit/train)
+target_link_libraries(eogs_train_make_jax_manifest PRIVATE eogs_train GDAL::GDAL eogs_warnings)
+
 eogs_add_test(MODULE eval
   SRCS unit/eval/registration_test.cc unit/eval/dsm_metrics_test.cc
        unit/eval/dsm_evaluation_test.cc
@@ -60,3 +80,9 @@ eogs_add_test(MODULE eval_cli LABEL cli
 eogs_add_test(MODULE synth
   SRCS unit/synth/synth_test.cc
   LIBS eogs_synth eogs_io eogs_camera GDAL::GDAL)
+
+# `eogs train` as a user meets it: outputs, resume, exit codes and messages on bad input.
+eogs_add_test(MODULE train_cli LABEL cli
+  SRCS cli/train_cli_test.cc unit/train/jax_manifest.cc
+  LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
+target_include_directories(eogs_train_cli_test PRIVATE unit/train)

@@ -3,8 +3,10 @@ add_executable(eogs
   main.cc
   commands.cc
   bench_command.cc
+  dsm_command.cc
   eval_command.cc
   info_command.cc
+  render_command.cc
   synth_command.cc
   train_command.cc
   version_command.cc)
@@ -17,3 +19,4 @@ target_link_libraries(eogs PRIVATE eogs_eval)
 target_link_libraries(eogs PRIVATE eogs_splat)
 target_link_libraries(eogs PRIVATE eogs_synth)
 target_link_libraries(eogs PRIVATE eogs_train)
+target_link_libraries(eogs PRIVATE eogs_dsm)

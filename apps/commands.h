@@ -13,6 +13,8 @@ std::unique_ptr<Command> MakeTrainCommand();
 std::unique_ptr<Command> MakeEvalCommand();
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeSynthCommand();
+std::unique_ptr<Command> MakeRenderCommand();
+std::unique_ptr<Command> MakeDsmCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
@@ -21,6 +23,8 @@ inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeEvalCommand,
     MakeBenchCommand,
     MakeSynthCommand,
+    MakeRenderCommand,
+    MakeDsmCommand,
 };
 
 }  // namespace eogs::app

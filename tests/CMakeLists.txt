@@ -86,3 +86,26 @@ eogs_add_test(MODULE train_cli LABEL cli
   SRCS cli/train_cli_test.cc unit/train/jax_manifest.cc
   LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_train_cli_test PRIVATE unit/train)
+
+eogs_add_test(MODULE dsm
+  SRCS unit/dsm/flatten_test.cc unit/dsm/nadir_points_test.cc unit/dsm/dsm_product_test.cc
+  LIBS eogs_dsm GDAL::GDAL nlohmann_json::nlohmann_json)
+
+# `eogs dsm` / `eogs render` as a user meets them: outputs, exit codes and messages.
+eogs_add_test(MODULE dsm_cli LABEL cli
+  SRCS cli/dsm_cli_test.cc
+  LIBS eogs_dsm GDAL::GDAL nlohmann_json::nlohmann_json)
+target_include_directories(eogs_dsm_cli_test PRIVATE unit/dsm)
+
+# End to end on real and synthetic data (minutes): training, DSM, accuracy.
+eogs_add_test(MODULE integration LABEL integration
+  SRCS integration/jax_crop_dsm_test.cc integration/synth_dsm_test.cc
+       integration/jax_crop.cc integration/research_manifest.cc unit/train/jax_manifest.cc
+  LIBS eogs_dsm eogs_eval GDAL::GDAL nlohmann_json::nlohmann_json)
+target_include_directories(eogs_integration_test PRIVATE unit/train integration)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # False -Wmaybe-uninitialized in Eigen's AVX-512 kernels, see src/camera/CMakeLists.txt.
+  foreach(target eogs_dsm_test eogs_dsm_cli_test eogs_integration_test)
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
+  endforeach()
+endif()

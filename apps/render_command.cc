@@ -1,0 +1,112 @@
+// `eogs render RUN_DIR --view NAME|nadir -o PREFIX`: a view of a trained run rendered with its
+// appearance: PREFIX_image, PREFIX_altitude, PREFIX_shadow, PREFIX_opacity.
+#include "command.h"
+#include "commands.h"
+
+#include "dsm/render_products.h"
+#include "io/raster_io.h"
+#include "train/trained_run.h"
+#include "util/error.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace eogs::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RenderCommand : public Command {
+ public:
+  const char* Name() const override { return "render"; }
+  const char* Description() const override {
+    return "Render a view of a trained run (training/test view or the nadir camera): shaded "
+           "image, altitude, shadow factor, opacity";
+  }
+
+  void AddArgs(CLI::App& app) override {
+    app.add_option("RUN_DIR", run_dir_, "Run folder written by 'eogs train'")->required();
+    app.add_option("--view", view_, "View name of the scene manifest, or 'nadir'")->required();
+    app.add_option("-o,--output", prefix_, "Output prefix: writes PREFIX_<product>.tif/.png")
+        ->required();
+    app.add_option("--what", what_, "Products, comma separated: image, altitude, shadow, opacity")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"image", "altitude", "shadow", "opacity"}))
+        ->default_str("image,altitude,shadow,opacity");
+    app.add_option("--format,--of",
+                   format_,
+                   "GTiff: every product as Float32 GeoTIFF (georeferenced for nadir); PNG: "
+                   "image, shadow and opacity as 8-bit PNG (0..1 -> 0..255), altitude stays "
+                   "GeoTIFF")
+        ->check(CLI::IsMember({"GTiff", "PNG"}))
+        ->default_val("GTiff");
+    app.add_flag("--overwrite", overwrite_, "Replace existing outputs");
+  }
+
+  int Run(const GlobalOptions& global) override {
+    if (what_.empty()) what_ = {"image", "altitude", "shadow", "opacity"};
+    std::vector<std::string> paths;
+    for (const std::string& w : what_) paths.push_back(PathFor(w));
+    const fs::path folder = fs::path(prefix_).parent_path();
+    if (!folder.empty() && !fs::is_directory(folder)) {
+      throw ConfigError("render: the folder '" + folder.string() +
+                        "' of the output prefix does not exist; expected an existing folder (-o=" +
+                        prefix_ + ")");
+    }
+    if (!overwrite_) {
+      for (const std::string& p : paths) {
+        if (fs::exists(p)) {
+          throw ConfigError("render: output exists; use --overwrite to replace it (-o=" + prefix_ +
+                            ") [" + p + "]");
+        }
+      }
+    }
+    if (!fs::is_directory(run_dir_) || !fs::exists(fs::path(run_dir_) / "model.ply")) {
+      throw InputError(
+          "render: no model.ply in the run folder; expected a finished 'eogs "
+          "train' run (RUN_DIR=" +
+          run_dir_ + ") [" + (fs::path(run_dir_) / "model.ply").string() + "]");
+    }
+    const train::TrainedRun run = train::LoadTrainedRun(run_dir_);
+    const dsm::RenderedRunView view = dsm::RenderRunView(run, view_);
+    for (std::size_t i = 0; i < what_.size(); ++i) {
+      const io::GeoRaster raster = dsm::ProductRaster(view, what_[i]);
+      if (UsesPng(what_[i])) {
+        dsm::WritePng8Bit(paths[i], raster);
+      } else {
+        io::WriteGeoRaster(paths[i], raster, io::WriteGeoRasterOptions{false});
+      }
+    }
+    if (!global.quiet) {
+      std::printf("rendered %s (%s, %s appearance) %dx%d\n",
+                  view.view_name.c_str(),
+                  view.split.c_str(),
+                  view.appearance.c_str(),
+                  view.render.opacity.width(),
+                  view.render.opacity.height());
+      for (const std::string& p : paths) std::printf("wrote %s\n", p.c_str());
+    }
+    return 0;
+  }
+
+ private:
+  bool UsesPng(const std::string& what) const { return format_ == "PNG" && what != "altitude"; }
+  std::string PathFor(const std::string& what) const {
+    return prefix_ + "_" + what + (UsesPng(what) ? ".png" : ".tif");
+  }
+
+  std::string run_dir_;
+  std::string view_;
+  std::string prefix_;
+  std::vector<std::string> what_;
+  std::string format_ = "GTiff";
+  bool overwrite_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeRenderCommand() { return std::make_unique<RenderCommand>(); }
+
+}  // namespace eogs::app

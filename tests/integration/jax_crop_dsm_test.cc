@@ -1,0 +1,124 @@
+// End to end on real data: a short training on windows of the JAX_068 training views
+// (bundle-adjusted RPCs, the train helper's cropped manifest with the LiDAR height range, a
+// benchmark-only shortcut until `eogs prepare`), the nadir DSM over the crop through the product
+// path (LoadTrainedRun -> MakeDsm -> WriteDsm), scored with the eval library against the LiDAR
+// (water classes and tree mask, registration), next to a flat plane on the same grid.
+#include "jax_crop.h"
+#include "test_support.h"
+
+#include "dsm/dsm_product.h"
+#include "eval/dsm_evaluation.h"
+#include "io/raster_io.h"
+#include "io/scene_manifest.h"
+#include "train/trained_run.h"
+#include "train/trainer.h"
+#include "train/training_scene.h"
+
+#include <gdal.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+namespace eogs::dsm {
+namespace {
+
+eval::EvalReport Score(const std::string& prediction) {
+  const auto truth = test::Jax068Dir() / "truth";
+  eval::EvalInputs in;
+  in.prediction_path = prediction;
+  in.truth_path = (truth / "JAX_068_DSM.tif").string();
+  in.truth_crs = "EPSG:32617";
+  in.classification_path = (truth / "JAX_068_CLS.tif").string();
+  in.mask_path = (truth / "JAX_068_tree_mask.png").string();
+  return eval::EvaluateDsm(in, eval::EvalOptions{});
+}
+
+TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
+  EOGS_REQUIRE_JAX068();
+  GDALAllRegister();
+  test::TempDir dir;
+  const auto start = std::chrono::steady_clock::now();
+  constexpr int kCropPx = 128, kViews = 8, kIterations = 400;
+  constexpr double kHalfM = 12;  // DSM half width about the scene centre
+  // Windows centred at the LiDAR's median height (a test-only shortcut to place them).
+  const io::GeoRaster lidar =
+      io::ReadGeoRaster((test::Jax068Dir() / "truth/JAX_068_DSM.tif").string());
+  std::vector<float> heights;
+  for (float v : lidar.data.data())
+    if (std::isfinite(v)) heights.push_back(v);
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  const double ground_m = heights[heights.size() / 2];
+  test::MakeJaxCropManifest(
+      test::Jax068Dir(), dir / "scene", kCropPx, kViews, ground_m, kHalfM + 10);
+  const std::string manifest_path = (dir / "scene/scene.json").string();
+  train::TrainOptions o;
+  o.iterations = kIterations;
+  o.shadow_start_iteration = 150;
+  o.consistency_start_iteration = 150;
+  const train::TrainingScene scene =
+      train::LoadTrainingScene(io::ReadSceneManifest(manifest_path), o);
+  train::TrainControl control;
+  control.run_dir = (dir / "run").string();
+  control.scene_manifest = manifest_path;
+  const train::TrainReport report = train::Train(scene, o, control);
+  const double train_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  // ±12 m about the scene centre: inside every window (128 px ≈ 40 m) and the ±22 m box.
+  const train::TrainedRun run = train::LoadTrainedRun(control.run_dir);
+  const Eigen::Vector3d c = run.manifest->frame.center_utm;
+  DsmOptions options;
+  options.bounds_m = {{std::floor(c.x()) - kHalfM,
+                       std::floor(c.y()) - kHalfM,
+                       std::floor(c.x()) + kHalfM,
+                       std::floor(c.y()) + kHalfM}};
+  const DsmProduct dsm = MakeDsm(run, options);
+  const std::string dsm_path = (dir / "dsm.tif").string();
+  WriteDsm(dsm, dsm_path);
+  EXPECT_GT(dsm.num_valid_cells, 0.95 * dsm.grid.width * dsm.grid.height);
+
+  io::GeoRaster flat = dsm.raster;
+  for (float& v : flat.data.data()) v = 0.0f;
+  const std::string flat_path = (dir / "flat.tif").string();
+  io::WriteGeoRaster(flat_path, flat);
+
+  const eval::EvalReport ours = Score(dsm_path);
+  const eval::EvalReport plane = Score(flat_path);
+  const double ours_mae = ours.headline().errors.mae_m;
+  const double plane_mae = plane.headline().errors.mae_m;
+  const double total_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf(
+      "[ jax crop ] %d views %dx%d px, %d iterations, %zu -> %zu Gaussians; photometric "
+      "%.4f -> %.4f; DSM %dx%d at %.1f m: MAE %.3f m (scored %ld cells, shift %d,%d), "
+      "flat plane MAE %.3f m; training %.1f s, total %.1f s\n",
+      kViews,
+      kCropPx,
+      kCropPx,
+      report.iterations,
+      static_cast<std::size_t>(report.num_initial),
+      static_cast<std::size_t>(report.num_final),
+      report.photometric_first,
+      report.photometric_last,
+      dsm.grid.width,
+      dsm.grid.height,
+      dsm.grid.cell_size_m,
+      ours_mae,
+      ours.headline().pixels.scored,
+      ours.headline().registration.shift.dx,
+      ours.headline().registration.shift.dy,
+      plane_mae,
+      train_s,
+      total_s);
+  EXPECT_EQ(ours.headline().pixels.scored, plane.headline().pixels.scored);
+  EXPECT_GT(ours.headline().pixels.scored, 1500);  // of 48 × 48 cells
+  EXPECT_GT(plane_mae, 1.0);  // the crop is not flat, so the comparison means something
+  EXPECT_LT(ours_mae, 0.5 * plane_mae);
+}
+
+}  // namespace
+}  // namespace eogs::dsm

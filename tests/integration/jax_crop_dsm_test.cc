@@ -3,6 +3,10 @@
 // benchmark-only shortcut until `eogs prepare`), the nadir DSM over the crop through the product
 // path (LoadTrainedRun -> MakeDsm -> WriteDsm), scored with the eval library against the LiDAR
 // (water classes and tree mask, registration), next to a flat plane on the same grid.
+// Measured (2 shared cores): 1500 iterations in 162 s wall (79 s CPU), MAE 2.05 m against the flat
+// plane's 6.07 m over the 24 × 24 m grid. Shadow mapping from iteration 100 matters here: the
+// ground north of the building is in cast shadow (sun azimuth ~155°); starting it at 500 gave
+// 4.4 m (the roof extended over the shadow).
 #include "jax_crop.h"
 #include "test_support.h"
 
@@ -42,7 +46,7 @@ TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
   GDALAllRegister();
   test::TempDir dir;
   const auto start = std::chrono::steady_clock::now();
-  constexpr int kCropPx = 128, kViews = 8, kIterations = 400;
+  constexpr int kCropPx = 128, kViews = 8, kIterations = 1500;
   constexpr double kHalfM = 12;  // DSM half width about the scene centre
   // Windows centred at the LiDAR's median height (a test-only shortcut to place them).
   const io::GeoRaster lidar =
@@ -57,8 +61,8 @@ TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
   const std::string manifest_path = (dir / "scene/scene.json").string();
   train::TrainOptions o;
   o.iterations = kIterations;
-  o.shadow_start_iteration = 150;
-  o.consistency_start_iteration = 150;
+  o.shadow_start_iteration = 100;
+  o.consistency_start_iteration = 100;
   const train::TrainingScene scene =
       train::LoadTrainingScene(io::ReadSceneManifest(manifest_path), o);
   train::TrainControl control;

@@ -6,6 +6,7 @@ add_executable(eogs
   dsm_command.cc
   eval_command.cc
   info_command.cc
+  prepare_command.cc
   render_command.cc
   synth_command.cc
   train_command.cc
@@ -18,5 +19,6 @@ target_link_libraries(eogs PRIVATE eogs_io)
 target_link_libraries(eogs PRIVATE eogs_eval)
 target_link_libraries(eogs PRIVATE eogs_splat)
 target_link_libraries(eogs PRIVATE eogs_synth)
+target_link_libraries(eogs PRIVATE eogs_pipeline)
 target_link_libraries(eogs PRIVATE eogs_train)
 target_link_libraries(eogs PRIVATE eogs_dsm)

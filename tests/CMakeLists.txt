@@ -81,11 +81,27 @@ eogs_add_test(MODULE synth
   SRCS unit/synth/synth_test.cc
   LIBS eogs_synth eogs_io eogs_camera GDAL::GDAL)
 
+eogs_add_test(MODULE match
+  SRCS unit/match/jax_tie_points_test.cc unit/match/tracks_test.cc
+  LIBS eogs_match eogs_io eogs_camera GDAL::GDAL)
+
+eogs_add_test(MODULE pipeline
+  SRCS unit/pipeline/prepare_test.cc
+  LIBS eogs_pipeline GDAL::GDAL)
+
+eogs_add_test(MODULE prepare_cli LABEL cli
+  SRCS cli/prepare_cli_test.cc
+  LIBS eogs_util)
+
 # `eogs train` as a user meets it: outputs, resume, exit codes and messages on bad input.
 eogs_add_test(MODULE train_cli LABEL cli
   SRCS cli/train_cli_test.cc unit/train/jax_manifest.cc
   LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_train_cli_test PRIVATE unit/train)
+
+# Benchmark (run on purpose, not a test): time of the training-loss phase on JAX-sized views.
+add_executable(eogs_train_losses_bench unit/train/train_losses_bench.cc)
+target_link_libraries(eogs_train_losses_bench PRIVATE eogs_train eogs_warnings)
 
 eogs_add_test(MODULE dsm
   SRCS unit/dsm/flatten_test.cc unit/dsm/nadir_points_test.cc unit/dsm/dsm_product_test.cc

@@ -3,10 +3,10 @@
 // benchmark-only shortcut until `eogs prepare`), the nadir DSM over the crop through the product
 // path (LoadTrainedRun -> MakeDsm -> WriteDsm), scored with the eval library against the LiDAR
 // (water classes and tree mask, registration), next to a flat plane on the same grid.
-// Measured (2 shared cores): 1500 iterations in 162 s wall (79 s CPU), MAE 2.05 m against the flat
-// plane's 6.07 m over the 24 × 24 m grid. Shadow mapping from iteration 100 matters here: the
-// ground north of the building is in cast shadow (sun azimuth ~155°); starting it at 500 gave
-// 4.4 m (the roof extended over the shadow).
+// Measured (2 shared cores): 1500 iterations in 132-162 s wall (76-79 s CPU), MAE 1.74 m (2.05 m
+// before train's latest merge) against the flat plane's 6.07 m over the 24 × 24 m grid. Shadow
+// mapping from iteration 100 matters here: the ground north of the building is in cast shadow (sun
+// azimuth ~155°); starting it at 500 gave 4.4 m (the roof extended over the shadow).
 #include "jax_crop.h"
 #include "test_support.h"
 

@@ -3,9 +3,11 @@ add_executable(eogs
   main.cc
   commands.cc
   bench_command.cc
+  dsm_command.cc
   eval_command.cc
   info_command.cc
   prepare_command.cc
+  render_command.cc
   synth_command.cc
   train_command.cc
   version_command.cc)
@@ -19,3 +21,4 @@ target_link_libraries(eogs PRIVATE eogs_splat)
 target_link_libraries(eogs PRIVATE eogs_synth)
 target_link_libraries(eogs PRIVATE eogs_pipeline)
 target_link_libraries(eogs PRIVATE eogs_train)
+target_link_libraries(eogs PRIVATE eogs_dsm)

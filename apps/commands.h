@@ -15,11 +15,15 @@ std::unique_ptr<Command> MakeEvalCommand();
 std::unique_ptr<Command> MakeSynthCommand();
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeVersionCommand();
+std::unique_ptr<Command> MakeRenderCommand();
+std::unique_ptr<Command> MakeDsmCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
     MakePrepareCommand,
     MakeTrainCommand,
+    MakeRenderCommand,
+    MakeDsmCommand,
     MakeEvalCommand,
     MakeSynthCommand,
     MakeBenchCommand,

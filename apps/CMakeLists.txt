@@ -6,6 +6,8 @@ add_executable(eogs
   dsm_command.cc
   eval_command.cc
   info_command.cc
+  json_usage.cc
+  output_options.cc
   prepare_command.cc
   render_command.cc
   synth_command.cc

@@ -2,6 +2,7 @@
 // mean grid, METHOD §7.1) as a Float32 COG GeoTIFF with a JSON provenance sidecar.
 #include "command.h"
 #include "commands.h"
+#include "output_options.h"
 #include "progress_printer.h"
 
 #include "dsm/dsm_product.h"
@@ -40,12 +41,14 @@ class DsmCommand : public Command {
                    "YMAX (metres; the grid's top-left corner is XMIN YMAX; default: the extent "
                    "of the nadir points, origin on a multiple of the cell)")
         ->expected(4);
-    app.add_flag("--overwrite", overwrite_, "Replace an existing output");
+    raster_output_.AddTo(app, "the DSM");
+    AddOverwriteFlag(app, &overwrite_);
   }
 
   int Run(const GlobalOptions& global) override {
     if (!bounds_.empty()) options_.bounds_m = {bounds_[0], bounds_[1], bounds_[2], bounds_[3]};
     options_.Check();
+    const io::WriteGeoRasterOptions write_options = raster_output_.WriteOptions();
     CheckOutputs();
     if (!fs::is_directory(run_dir_)) {
       throw InputError(
@@ -64,7 +67,7 @@ class DsmCommand : public Command {
     ProgressPrinter printer(global.progress && !global.quiet);
     const train::TrainedRun run = train::LoadTrainedRun(run_dir_);
     const dsm::DsmProduct product = dsm::MakeDsm(run, options_, printer.Callback());
-    dsm::WriteDsm(product, output_);
+    dsm::WriteDsm(product, output_, write_options);
     if (!global.quiet) {
       std::printf(
           "DSM %dx%d at %.3g m (EPSG:%d), %ld of %ld cells valid; %ld nadir points\n"
@@ -104,6 +107,7 @@ class DsmCommand : public Command {
   std::string output_;
   dsm::DsmOptions options_;
   std::vector<double> bounds_;
+  RasterOutputOptions raster_output_;
   bool overwrite_ = false;
 };
 

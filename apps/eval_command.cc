@@ -2,6 +2,8 @@
 // protocol (shared grid, masks on the truth, NCC shift, mean vertical offset, clipping, metrics).
 #include "command.h"
 #include "commands.h"
+#include "output_options.h"
+#include "progress_printer.h"
 
 #include "eval/dsm_evaluation.h"
 #include "eval/eval_report.h"
@@ -10,9 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace eogs::app {
@@ -67,29 +67,29 @@ class EvalCommand : public Command {
                    inputs_.truth_crs,
                    "CRS of the truth when the raster has none (e.g. EPSG:32617)");
     app.add_flag("--json", json_, "Print the JSON report on stdout instead of the summary");
+    raster_output_.AddTo(app, "--error-map and --registered");
+    AddOverwriteFlag(app, &overwrite_);
   }
 
   int Run(const GlobalOptions& global) override {
     // Outputs are checked first so that a bad path costs nothing and leaves nothing behind.
-    for (const auto& [option, path] : {std::pair{"-o", report_path_},
-                                       std::pair{"--error-map", error_map_path_},
-                                       std::pair{"--registered", registered_path_}}) {
-      if (path.empty()) continue;
-      const auto folder = std::filesystem::path(path).parent_path();
-      if (!folder.empty() && !std::filesystem::is_directory(folder)) {
-        throw ConfigError(std::string("eval: the folder '") + folder.string() + "' of " + option +
-                          " does not exist; expected an existing folder (" + option + "=" + path +
-                          ")");
-      }
-    }
+    const io::WriteGeoRasterOptions write_options = raster_output_.WriteOptions();
+    CheckOutputPath("eval", "-o", report_path_, overwrite_);
+    CheckOutputPath("eval", "--error-map", error_map_path_, overwrite_);
+    CheckOutputPath("eval", "--registered", registered_path_, overwrite_);
     options_.register_dsm = !no_register_;
     options_.resampling = io::ParseResampling(resampling_);
-    const eval::EvalReport report = eval::EvaluateDsm(inputs_, options_);
+    ProgressPrinter printer(global.progress && !global.quiet);
+    const eval::EvalReport report =
+        eval::EvaluateDsm(inputs_, options_, util::SubProgress(printer.Callback(), 0.0, 0.9));
     if (!registered_path_.empty()) {
-      io::WriteGeoRaster(registered_path_, eval::RegisteredDsmRaster(report));
+      io::WriteGeoRaster(registered_path_, eval::RegisteredDsmRaster(report), write_options);
     }
-    if (!error_map_path_.empty()) io::WriteGeoRaster(error_map_path_, eval::ErrorMapRaster(report));
+    if (!error_map_path_.empty()) {
+      io::WriteGeoRaster(error_map_path_, eval::ErrorMapRaster(report), write_options);
+    }
     if (!report_path_.empty()) eval::WriteEvalReport(report_path_, report);
+    printer.Update(1.0);
     if (json_) {
       std::fputs(eval::EvalReportJson(report).c_str(), stdout);
     } else {
@@ -149,6 +149,8 @@ class EvalCommand : public Command {
   std::string resampling_ = "bilinear";
   bool no_register_ = false;
   bool json_ = false;
+  RasterOutputOptions raster_output_;
+  bool overwrite_ = false;
 };
 
 }  // namespace

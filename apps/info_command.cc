@@ -2,6 +2,7 @@
 // depth, RPC and its source, sun angles, acquisition time, footprint, pixel validity.
 #include "command.h"
 #include "commands.h"
+#include "output_options.h"
 
 #include "io/image_info.h"
 #include "io/rpc_io.h"
@@ -78,6 +79,7 @@ class InfoCommand : public Command {
                    "Folder of research JSONs named <image stem>.json")
         ->type_name("DIR");
     app.add_flag("--no-auto-metadata", no_auto_, "Do not look for a JSON beside the image");
+    AddOverwriteFlag(app, &overwrite_);
     app.add_flag("--no-pixel-scan",
                  no_scan_,
                  "Read only the first and last rows (fast on large images; no validity counts)");
@@ -85,6 +87,7 @@ class InfoCommand : public Command {
 
   int Run(const GlobalOptions& global) override {
     CheckArguments();
+    CheckOutputPath("info", "-o", output_, overwrite_);
     options_.auto_metadata_json = !no_auto_;
     options_.scan_pixels = !no_scan_;
     options_.sun_azimuth_deg = sun_az_;
@@ -206,6 +209,7 @@ class InfoCommand : public Command {
 
   std::vector<std::string> inputs_;
   bool json_ = false;
+  bool overwrite_ = false;
   bool no_auto_ = false;
   bool no_scan_ = false;
   std::string output_;

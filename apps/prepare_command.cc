@@ -2,6 +2,7 @@
 // prints the height range, the per-view affine-fit residuals and pointing corrections.
 #include "command.h"
 #include "commands.h"
+#include "output_options.h"
 #include "progress_printer.h"
 
 #include "io/scene_manifest.h"
@@ -56,6 +57,7 @@ class PrepareCommand : public Command {
                    "Margin added to the tie-point height percentiles, metres")
         ->capture_default_str();
     app.add_flag("--json", json_, "Print the report as JSON on stdout");
+    AddOverwriteFlag(app, &overwrite_);
   }
 
   int Run(const GlobalOptions& global) override {
@@ -63,6 +65,7 @@ class PrepareCommand : public Command {
       throw ConfigError(
           "prepare: --no-pointing-correction and --pointing-correction exclude each other");
     }
+    CheckOutputPath("prepare", "-o", output_, overwrite_);
     if (height_range_.size() == 2) options_.height_range_m = {height_range_[0], height_range_[1]};
     if (no_pointing_correction_) {
       options_.pointing_correction = pipeline::PointingCorrectionMode::kOff;
@@ -176,6 +179,7 @@ class PrepareCommand : public Command {
   bool no_pointing_correction_ = false;
   bool force_pointing_correction_ = false;
   bool json_ = false;
+  bool overwrite_ = false;
   pipeline::PrepareOptions options_;
 };
 

@@ -2,6 +2,7 @@
 // appearance: PREFIX_image, PREFIX_altitude, PREFIX_shadow, PREFIX_opacity.
 #include "command.h"
 #include "commands.h"
+#include "output_options.h"
 
 #include "dsm/render_products.h"
 #include "io/raster_io.h"
@@ -42,27 +43,17 @@ class RenderCommand : public Command {
                    "GeoTIFF")
         ->check(CLI::IsMember({"GTiff", "PNG"}))
         ->default_val("GTiff");
-    app.add_flag("--overwrite", overwrite_, "Replace existing outputs");
+    raster_output_.AddCreationOptionsTo(app, "the GeoTIFF products");
+    AddOverwriteFlag(app, &overwrite_);
   }
 
   int Run(const GlobalOptions& global) override {
     if (what_.empty()) what_ = {"image", "altitude", "shadow", "opacity"};
     std::vector<std::string> paths;
     for (const std::string& w : what_) paths.push_back(PathFor(w));
-    const fs::path folder = fs::path(prefix_).parent_path();
-    if (!folder.empty() && !fs::is_directory(folder)) {
-      throw ConfigError("render: the folder '" + folder.string() +
-                        "' of the output prefix does not exist; expected an existing folder (-o=" +
-                        prefix_ + ")");
-    }
-    if (!overwrite_) {
-      for (const std::string& p : paths) {
-        if (fs::exists(p)) {
-          throw ConfigError("render: output exists; use --overwrite to replace it (-o=" + prefix_ +
-                            ") [" + p + "]");
-        }
-      }
-    }
+    const io::WriteGeoRasterOptions write_options =
+        io::MakeWriteGeoRasterOptions("GTiff", raster_output_.creation_options, "--co");
+    for (const std::string& p : paths) CheckOutputPath("render", "-o", p, overwrite_);
     if (!fs::is_directory(run_dir_) || !fs::exists(fs::path(run_dir_) / "model.ply")) {
       throw InputError(
           "render: no model.ply in the run folder; expected a finished 'eogs "
@@ -76,7 +67,7 @@ class RenderCommand : public Command {
       if (UsesPng(what_[i])) {
         dsm::WritePng8Bit(paths[i], raster);
       } else {
-        io::WriteGeoRaster(paths[i], raster, io::WriteGeoRasterOptions{false});
+        io::WriteGeoRaster(paths[i], raster, write_options);
       }
     }
     if (!global.quiet) {
@@ -102,6 +93,7 @@ class RenderCommand : public Command {
   std::string prefix_;
   std::vector<std::string> what_;
   std::string format_ = "GTiff";
+  RasterOutputOptions raster_output_;
   bool overwrite_ = false;
 };
 

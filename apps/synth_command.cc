@@ -2,6 +2,7 @@
 // synthetic_dataset.h lists the files) for the quickstart and for known-answer tests.
 #include "command.h"
 #include "commands.h"
+#include "output_options.h"
 #include "progress_printer.h"
 
 #include "synth/synthetic_dataset.h"
@@ -21,8 +22,11 @@ class SynthCommand : public Command {
            "exact truth";
   }
   void AddArgs(CLI::App& app) override {
-    app.add_option("-o,--output", output_, "Output folder (created; files are replaced)")
+    app.add_option("-o,--output",
+                   output_,
+                   "Output folder (created; an existing non-empty one needs --overwrite)")
         ->required();
+    AddOverwriteFlag(app, &overwrite_);
     app.add_option("--size-m", options_.scene.size_m, "Side of the square scene, metres [32, 1024]")
         ->capture_default_str();
     app.add_option(
@@ -46,6 +50,7 @@ class SynthCommand : public Command {
     app.add_option("--threads", threads_, "Worker threads (0 = all)")->capture_default_str();
   }
   int Run(const GlobalOptions& global) override {
+    CheckOutputFolder("synth", "-o", output_, overwrite_);
     const util::ThreadLimit limit(threads_);
     ProgressPrinter printer(global.progress);
     const synth::SyntheticDataset dataset =
@@ -72,6 +77,7 @@ class SynthCommand : public Command {
   synth::SynthOptions options_;
   std::string output_;
   int threads_ = 0;
+  bool overwrite_ = false;
 };
 
 }  // namespace

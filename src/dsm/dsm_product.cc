@@ -173,8 +173,10 @@ std::string DsmProvenanceJson(const DsmProduct& p, const std::string& path) {
   return j.dump(2) + "\n";
 }
 
-void WriteDsm(const DsmProduct& product, const std::string& path) {
-  io::WriteGeoRaster(path, product.raster);
+void WriteDsm(const DsmProduct& product,
+              const std::string& path,
+              const io::WriteGeoRasterOptions& raster_options) {
+  io::WriteGeoRaster(path, product.raster, raster_options);
   util::WriteFileAtomically(path + ".json", DsmProvenanceJson(product, path));
 }
 

@@ -60,8 +60,10 @@ DsmProduct MakeDsm(const train::TrainedRun& run,
 // The provenance document (schemas/run_metadata.schema.json) of a product written to `path`.
 std::string DsmProvenanceJson(const DsmProduct& product, const std::string& path);
 
-// Writes the GeoTIFF (COG layout) at `path` and the sidecar at `path` + ".json", each atomically.
-// Throws IoError when a file cannot be written.
-void WriteDsm(const DsmProduct& product, const std::string& path);
+// Writes the GeoTIFF (COG layout unless `raster_options` says otherwise) at `path` and the
+// sidecar at `path` + ".json", each atomically. Throws IoError when a file cannot be written.
+void WriteDsm(const DsmProduct& product,
+              const std::string& path,
+              const io::WriteGeoRasterOptions& raster_options = {});
 
 }  // namespace eogs::dsm

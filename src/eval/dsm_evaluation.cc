@@ -194,8 +194,14 @@ DsmScore ScoreOnTruthGrid(const util::ImageF& truth,
   return score;
 }
 
-EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options) {
+EvalReport EvaluateDsm(const EvalInputs& inputs,
+                       const EvalOptions& options,
+                       const util::ProgressFn& progress) {
   options.Check();
+  auto report_progress = [&progress](double fraction, const char* stage) {
+    if (!progress(fraction, stage)) throw Error("eval: cancelled");
+  };
+  report_progress(0.0, "reading the truth");
   EvalReport report;
   report.inputs = inputs;
   report.options = options;
@@ -244,6 +250,7 @@ EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options) {
   }
 
   // Prediction.
+  report_progress(0.1, "reading the prediction");
   const io::GeoRaster prediction_file = io::ReadGeoRaster(inputs.prediction_path);
   const std::string& pred_path = inputs.prediction_path;
   report.prediction_width = prediction_file.width();
@@ -327,6 +334,7 @@ EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options) {
   }
 
   // Shared grid.
+  report_progress(0.2, "resampling the prediction onto the truth grid");
   io::GeoRaster on_grid;
   try {
     on_grid = io::WarpToGrid(prediction, truth_grid, options.resampling);
@@ -338,6 +346,7 @@ EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options) {
   const util::ImageF pred_on_truth = FirstBand(on_grid);
 
   // Exclusions, on the truth.
+  report_progress(0.3, "masks");
   const util::ImageF truth_band = FirstBand(truth);
   const std::size_t n = truth_band.data().size();
   std::vector<bool> excluded_class(n, false);
@@ -405,8 +414,14 @@ EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options) {
     s.registration.shift_north_m = d.dx * gt[4] + d.dy * gt[5];
     return s;
   };
+  const double score_share = inputs.mask_path.empty() ? 0.6 : 0.3;
+  report_progress(0.4, "scoring without the mask");
   report.scores.push_back(score(truth_without_mask, "without_mask", false));
-  if (!inputs.mask_path.empty()) report.scores.push_back(score(truth_with_mask, "with_mask", true));
+  if (!inputs.mask_path.empty()) {
+    report_progress(0.4 + score_share, "scoring with the mask");
+    report.scores.push_back(score(truth_with_mask, "with_mask", true));
+  }
+  report_progress(1.0, "scored");
   return report;
 }
 

@@ -10,6 +10,7 @@
 #include "eval/registration.h"
 #include "io/raster_io.h"
 #include "util/image.h"
+#include "util/progress.h"
 
 #include <array>
 #include <string>
@@ -107,7 +108,11 @@ struct EvalReport {
 // Runs the whole protocol on files. Throws InputError (bad or inconsistent inputs: missing
 // georeferencing, non-overlapping extents, coordinates in degrees, mask of the wrong size, an
 // all-NaN prediction), ConfigError (options, --truth-srs) with the file and the field named.
-EvalReport EvaluateDsm(const EvalInputs& inputs, const EvalOptions& options);
+// `progress` hears the stages (read, resample, masks, each score); a false return stops with
+// Error("eval: cancelled").
+EvalReport EvaluateDsm(const EvalInputs& inputs,
+                       const EvalOptions& options,
+                       const util::ProgressFn& progress = util::NoProgress());
 
 // The headline score's registered DSM and signed error map as georeferenced rasters on the truth
 // grid (NaN nodata), ready for io::WriteGeoRaster.

@@ -1,6 +1,7 @@
 eogs_add_module(NAME io
   SRCS
     dataset_json.cc
+    gdal_config.cc
     gdal_raii.cc
     image_info.cc
     image_writer.cc

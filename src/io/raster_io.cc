@@ -91,6 +91,20 @@ DatasetPtr MakeMemDataset(const util::ImageF& data,
   return ds;
 }
 
+// Stores exact STATISTICS_MINIMUM/MAXIMUM/MEAN/STDDEV (and VALID_PERCENT) on every band of
+// `dataset` holding `data`, NaN cells excluded; a band without a finite cell gets none.
+void ComputeBandStatistics(const util::ImageF& data, GDALDataset* dataset) {
+  for (int b = 0; b < data.channels(); ++b) {
+    const float* plane = data.plane(b);
+    const std::size_t size = static_cast<std::size_t>(data.width()) * data.height();
+    if (std::none_of(plane, plane + size, [](float v) { return std::isfinite(v); })) continue;
+    double min = 0.0, max = 0.0, mean = 0.0, stddev = 0.0;
+    const CPLErr err = dataset->GetRasterBand(b + 1)->ComputeStatistics(
+        FALSE, &min, &max, &mean, &stddev, nullptr, nullptr);
+    EOGS_CHECK(err == CE_None) << "GDAL statistics of a band with finite cells failed";
+  }
+}
+
 void ReadBandsInto(GDALDataset& ds, util::ImageF* data) {
   for (int b = 0; b < data->channels(); ++b) {
     const CPLErr err = ds.GetRasterBand(b + 1)->RasterIO(GF_Read,
@@ -223,6 +237,7 @@ void WriteGeoRaster(const std::string& path,
     source->SetMetadataItem(key.c_str(), value.c_str());
   }
   source->SetMetadataItem(GDALMD_AREA_OR_POINT, GDALMD_AOP_AREA);
+  if (options.compute_statistics) ComputeBandStatistics(raster.data, source.get());
 
   CPLStringList creation;
   GDALDriver* driver = nullptr;
@@ -230,7 +245,7 @@ void WriteGeoRaster(const std::string& path,
     driver = GetGDALDriverManager()->GetDriverByName("COG");
     creation.SetNameValue("COMPRESS", "DEFLATE");
     creation.SetNameValue("PREDICTOR", "YES");  // floating-point predictor (3) for Float32
-    creation.SetNameValue("BLOCKSIZE", "512");
+    creation.SetNameValue("BLOCKSIZE", "256");  // a 512 px tile still gets one overview
     creation.SetNameValue("OVERVIEWS", "AUTO");
     creation.SetNameValue("RESAMPLING", "AVERAGE");  // NaN-aware overview averaging
   } else {
@@ -242,6 +257,16 @@ void WriteGeoRaster(const std::string& path,
     creation.SetNameValue("PREDICTOR", "3");
   }
   if (driver == nullptr) fail("GDAL GeoTIFF/COG driver not available");
+  for (const std::string& option : options.creation_options) {
+    char* key = nullptr;
+    const char* value = CPLParseNameValue(option.c_str(), &key);
+    if (key == nullptr || value == nullptr) {
+      CPLFree(key);
+      fail("creation option '" + option + "' is not KEY=VALUE");
+    }
+    creation.SetNameValue(key, value);
+    CPLFree(key);
+  }
 
   auto remove_temporary = [&temporary] {
     std::error_code ec;
@@ -266,6 +291,44 @@ void WriteGeoRaster(const std::string& path,
     fail(ec.message());
   }
   if (fs::exists(temporary + ".aux.xml")) fs::rename(temporary + ".aux.xml", path + ".aux.xml", ec);
+}
+
+WriteGeoRasterOptions MakeWriteGeoRasterOptions(const std::string& format,
+                                                const std::vector<std::string>& creation_options,
+                                                const std::string& field) {
+  WriteGeoRasterOptions options;
+  if (EQUAL(format.c_str(), "COG")) {
+    options.cloud_optimized = true;
+  } else if (EQUAL(format.c_str(), "GTiff")) {
+    options.cloud_optimized = false;
+  } else {
+    throw ConfigError("io: unsupported raster output format '" + format +
+                      "'; expected COG or GTiff (" + field + "=" + format + ")");
+  }
+  GDALDriver* driver =
+      GetGDALDriverManager()->GetDriverByName(options.cloud_optimized ? "COG" : "GTiff");
+  if (driver == nullptr) {
+    throw ConfigError("io: the GDAL driver " + format + " is not available (" + field + "=" +
+                      format + ")");
+  }
+  const char* known_xml = driver->GetMetadataItem(GDAL_DMD_CREATIONOPTIONLIST);
+  const std::string known = CPLString(known_xml != nullptr ? known_xml : "").toupper();
+  for (const std::string& option : creation_options) {
+    const std::size_t equals = option.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw ConfigError("io: creation option '" + option + "' is not KEY=VALUE (-co=" + option +
+                        ")");
+    }
+    const std::string key = CPLString(option.substr(0, equals)).toupper();
+    if (known.find("NAME='" + key + "'") == std::string::npos &&
+        known.find("NAME=\"" + key + "\"") == std::string::npos) {
+      throw ConfigError("io: creation option '" + key + "' is unknown to the GDAL " + format +
+                        " driver; expected one listed by 'gdalinfo --format " + format +
+                        "' (-co=" + option + ")");
+    }
+    options.creation_options.push_back(option);
+  }
+  return options;
 }
 
 Resampling ParseResampling(const std::string& name) {

@@ -39,14 +39,27 @@ struct GeoRaster {
 GeoRaster ReadGeoRaster(const std::string& path);
 
 struct WriteGeoRasterOptions {
-  bool cloud_optimized = true;  // true: COG (tiled 512, DEFLATE, predictor 3, overviews);
-                                // false: tiled 256 GeoTIFF, DEFLATE, predictor 3, no overviews
+  bool cloud_optimized = true;  // true: GDAL's COG driver (tiled 256, DEFLATE, predictor 3,
+                                // average overviews down to one tile); false: GTiff driver
+                                // (tiled 256, DEFLATE, predictor 3, no overviews)
+  // GDAL creation options "KEY=VALUE" of the chosen driver (as gdal_translate -co), applied
+  // after the defaults above so that they override them. Checked by WriteGeoRaster.
+  std::vector<std::string> creation_options;
+  bool compute_statistics = true;  // exact per-band min/max/mean/stddev in the file's metadata
+                                   // (STATISTICS_*; skipped for a band with no finite cell)
 };
 
+// The GDAL driver names WriteGeoRaster accepts for `-of`: "COG" (cloud_optimized) and "GTiff".
+// Returns the options for `format` with `creation_options`; throws ConfigError naming `field`
+// when the format is another one or a creation option is not KEY=VALUE or unknown to the driver.
+WriteGeoRasterOptions MakeWriteGeoRasterOptions(const std::string& format,
+                                                const std::vector<std::string>& creation_options,
+                                                const std::string& field);
+
 // Writes `raster` as a Float32 GeoTIFF with NaN nodata, its CRS and geotransform,
-// AREA_OR_POINT=Area, band descriptions/units and metadata. The file is written under a temporary
-// name in the same folder and renamed at the end, so `path` is either complete or untouched.
-// Throws IoError "io: cannot write '<path>': <reason>".
+// AREA_OR_POINT=Area, band descriptions/units, metadata and (by default) statistics. The file is
+// written under a temporary name in the same folder and renamed at the end, so `path` is either
+// complete or untouched. Throws IoError "io: cannot write '<path>': <reason>".
 void WriteGeoRaster(const std::string& path,
                     const GeoRaster& raster,
                     const WriteGeoRasterOptions& options = {});

@@ -10,6 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -86,7 +87,9 @@ TEST(RasterIo, DefaultLayoutIsCogWithDeflateAndFloatPredictor) {
 TEST(RasterIo, PlainTiledLayoutOnRequest) {
   test::TempDir tmp;
   const std::string path = (tmp / "dsm.tif").string();
-  WriteGeoRaster(path, MakeRaster(), WriteGeoRasterOptions{.cloud_optimized = false});
+  WriteGeoRasterOptions options;
+  options.cloud_optimized = false;
+  WriteGeoRaster(path, MakeRaster(), options);
   GDALDataset* ds = GDALDataset::FromHandle(GDALOpen(path.c_str(), GA_ReadOnly));
   ASSERT_NE(ds, nullptr);
   int block_x = 0, block_y = 0;
@@ -95,6 +98,64 @@ TEST(RasterIo, PlainTiledLayoutOnRequest) {
   EXPECT_EQ(block_y, 256);
   EXPECT_STREQ(ds->GetMetadataItem("PREDICTOR", "IMAGE_STRUCTURE"), "3");
   GDALClose(GDALDataset::ToHandle(ds));
+}
+
+TEST(RasterIo, StatisticsOfFiniteCellsAreStoredInTheFile) {
+  test::TempDir tmp;
+  const std::string path = (tmp / "dsm.tif").string();
+  GeoRaster raster = MakeRaster();
+  for (int x = 0; x < 40; ++x)
+    for (int y = 0; y < 30; ++y) raster.data.at(1, y, x) = kNaN;  // band 2: no finite cell
+  WriteGeoRaster(path, raster);
+  EXPECT_FALSE(fs::exists(path + ".aux.xml")) << "statistics belong in the GeoTIFF itself";
+  GDALDataset* ds = GDALDataset::FromHandle(GDALOpen(path.c_str(), GA_ReadOnly));
+  ASSERT_NE(ds, nullptr);
+  double sum = 0.0;
+  int count = 0;
+  float min = 1e30f, max = -1e30f;
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) {
+      const float v = raster.data.at(0, y, x);
+      if (std::isnan(v)) continue;
+      sum += v, ++count, min = std::min(min, v), max = std::max(max, v);
+    }
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  ASSERT_NE(band->GetMetadataItem("STATISTICS_MEAN"), nullptr);
+  EXPECT_NEAR(std::stod(band->GetMetadataItem("STATISTICS_MEAN")), sum / count, 1e-9);
+  EXPECT_DOUBLE_EQ(std::stod(band->GetMetadataItem("STATISTICS_MINIMUM")), min);
+  EXPECT_DOUBLE_EQ(std::stod(band->GetMetadataItem("STATISTICS_MAXIMUM")), max);
+  EXPECT_EQ(ds->GetRasterBand(2)->GetMetadataItem("STATISTICS_MEAN"), nullptr);
+  GDALClose(GDALDataset::ToHandle(ds));
+}
+
+TEST(RasterIo, FormatAndCreationOptionsFromTheCommandLine) {
+  test::TempDir tmp;
+  const std::string path = (tmp / "dsm.tif").string();
+  WriteGeoRaster(path,
+                 MakeRaster(),
+                 MakeWriteGeoRasterOptions("gtiff", {"compress=LZW", "BLOCKXSIZE=16"}, "-of"));
+  GDALDataset* ds = GDALDataset::FromHandle(GDALOpen(path.c_str(), GA_ReadOnly));
+  ASSERT_NE(ds, nullptr);
+  EXPECT_STREQ(ds->GetMetadataItem("COMPRESSION", "IMAGE_STRUCTURE"), "LZW");
+  EXPECT_EQ(ds->GetMetadataItem("LAYOUT", "IMAGE_STRUCTURE"), nullptr);
+  int block_x = 0, block_y = 0;
+  ds->GetRasterBand(1)->GetBlockSize(&block_x, &block_y);
+  EXPECT_EQ(block_x, 16);
+  GDALClose(GDALDataset::ToHandle(ds));
+  EXPECT_TRUE(MakeWriteGeoRasterOptions("COG", {}, "-of").cloud_optimized);
+  try {
+    MakeWriteGeoRasterOptions("PNG", {}, "-of");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("(-of=PNG)"));
+  }
+  try {
+    MakeWriteGeoRasterOptions("COG", {"TILED=YES"}, "-of");  // a GTiff option, not a COG one
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'TILED' is unknown to the GDAL COG driver"));
+  }
+  EXPECT_THROW(MakeWriteGeoRasterOptions("COG", {"=1"}, "-of"), ConfigError);
 }
 
 TEST(RasterIo, WriteIntoMissingFolderFailsCleanlyAndLeavesNothing) {

@@ -130,6 +130,10 @@ def run_eogs(arguments, feedback, poll_seconds=0.1):
             if percent is not None:
                 feedback.setProgress(percent)
     return_code = process.wait()
+    for reader in readers:
+        reader.join()
+    process.stdout.close()
+    process.stderr.close()
     if cancelled or feedback.isCanceled():
         raise QgsProcessingException("eogs {}: cancelled".format(arguments[0]))
     if return_code != 0:
@@ -160,7 +164,8 @@ def style_path(name):
 
 class StylePostProcessor(QgsProcessingLayerPostProcessorInterface):
     """Applies a .qml style to a loaded output; pseudocolor ramps are rescaled to the layer's
-    2-98 % range unless the style is absolute (the error map's fixed +-range)."""
+    2-98 % range unless the style is absolute (the error map's fixed +-range). A colour ramp
+    layer is kept right above the hillshade layer of the same file in the layer tree."""
 
     def __init__(self, style, rescale):
         super().__init__()
@@ -180,6 +185,29 @@ class StylePostProcessor(QgsProcessingLayerPostProcessorInterface):
         if self.rescale:
             rescale_pseudocolor(layer)
         layer.triggerRepaint()
+        stack_colour_above_hillshade(context.project(), layer.source())
+
+
+def stack_colour_above_hillshade(project, source):
+    """Moves the pseudocolor layer of `source` right above its hillshade layer (once both are
+    in the layer tree), so that the semi-transparent ramp shades with the relief."""
+    if project is None:
+        return
+    root = project.layerTreeRoot()
+    nodes = {}
+    for node in root.findLayers():
+        layer = node.layer()
+        if layer is not None and layer.source() == source and layer.renderer() is not None:
+            nodes[layer.renderer().type()] = node
+    colour, hillshade = nodes.get("singlebandpseudocolor"), nodes.get("hillshade")
+    if colour is None or hillshade is None or colour.parent() is not hillshade.parent():
+        return
+    parent = colour.parent()
+    siblings = parent.children()
+    if siblings.index(colour) < siblings.index(hillshade):
+        return
+    parent.insertChildNode(siblings.index(hillshade), colour.clone())
+    parent.removeChildNode(colour)
 
 
 def rescale_pseudocolor(layer):
@@ -211,27 +239,24 @@ def rescale_pseudocolor(layer):
 
 
 def load_styled_raster(path, name, styles, context, output_name="", rescale=True):
-    """Loads raster `path` into the project when the algorithm completes, once per style: the
-    first style on the output itself, each further one on an extra layer of the same file
-    (e.g. "dsm_hillshade" under "dsm_colour", which is semi-transparent)."""
-    for index, style in enumerate(styles):
+    """Loads raster `path` into the project when the algorithm completes, once per style (e.g.
+    "dsm_colour" and "dsm_hillshade": a semi-transparent colour ramp over a hillshade). Each is
+    its own layer object, so that QGIS does not merge them by their common source; the plain
+    layer QGIS would load for the output parameter is replaced by these."""
+    pending = context.layersToLoadOnCompletion()
+    if path in pending:
+        del pending[path]
+        context.setLayersToLoadOnCompletion(pending)
+    for style in styles:
         processor = StylePostProcessor(style, rescale)
         _POST_PROCESSORS.append(processor)
         del _POST_PROCESSORS[:-64]
-        if index == 0:
-            if context.willLoadLayerOnCompletion(path):
-                details = context.layerToLoadOnCompletionDetails(path)
-            else:
-                context.addLayerToLoadOnCompletion(
-                    path, QgsProcessingContext.LayerDetails(name, context.project(), output_name))
-                details = context.layerToLoadOnCompletionDetails(path)
-            details.setPostProcessor(processor)
-            continue
-        layer = QgsRasterLayer(path, "{} ({})".format(name, style.split("_")[-1]), "gdal")
+        label = name if len(styles) == 1 else "{} ({})".format(name, style.split("_")[-1])
+        layer = QgsRasterLayer(path, label, "gdal")
         if not layer.isValid():
             raise QgsProcessingException("eogs: cannot open the output {}".format(path))
         context.temporaryLayerStore().addMapLayer(layer)
-        details = QgsProcessingContext.LayerDetails(layer.name(), context.project(), output_name)
+        details = QgsProcessingContext.LayerDetails(label, context.project(), output_name)
         details.setPostProcessor(processor)
         context.addLayerToLoadOnCompletion(layer.id(), details)
 

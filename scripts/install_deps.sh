@@ -11,6 +11,8 @@ packages=(
   libopencv-dev libcgal-dev libtbb-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev
   # tests
   libgtest-dev libgmock-dev python3 python3-jsonschema python3-gdal python3-numpy
+  # QGIS Processing scripts, tested headless in real QGIS (qgis-scripts/, tests/qgis/)
+  qgis python3-qgis
 )
 
 missing=()

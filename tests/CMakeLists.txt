@@ -1,4 +1,7 @@
 set(EOGS_BINARY $<TARGET_FILE:eogs>)
+# Debian's python3, for which python3-qgis and python3-gdal's osgeo_utils are built (another
+# python3 may come first on PATH).
+find_program(EOGS_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 configure_file(support/test_paths.h.in ${CMAKE_CURRENT_BINARY_DIR}/support/test_paths.h.tmp @ONLY)
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/support/test_paths.h
      INPUT ${CMAKE_CURRENT_BINARY_DIR}/support/test_paths.h.tmp)
@@ -30,8 +33,8 @@ eogs_add_test(MODULE splat
 
 # The binary's behaviour: help, usage errors, exit codes, messages.
 eogs_add_test(MODULE cli LABEL cli
-  SRCS cli/cli_test.cc cli/info_cli_test.cc
-  LIBS eogs_util GDAL::GDAL nlohmann_json::nlohmann_json)
+  SRCS cli/cli_test.cc cli/info_cli_test.cc cli/conventions_cli_test.cc
+  LIBS eogs_util eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
 
 eogs_add_test(MODULE camera
   SRCS unit/camera/jax_views.cc
@@ -105,6 +108,12 @@ eogs_add_test(MODULE train_cli LABEL cli
   LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_train_cli_test PRIVATE unit/train)
 
+# What a short real pipeline writes, as other tools read it: schemas, COG layout, metadata.
+eogs_add_test(MODULE products_cli LABEL cli
+  SRCS cli/products_cli_test.cc unit/train/jax_manifest.cc
+  LIBS eogs_train GDAL::GDAL nlohmann_json::nlohmann_json)
+target_include_directories(eogs_products_cli_test PRIVATE unit/train)
+
 # Benchmark (run on purpose, not a test): time of the training-loss phase on JAX-sized views.
 add_executable(eogs_train_losses_bench unit/train/train_losses_bench.cc)
 target_link_libraries(eogs_train_losses_bench PRIVATE eogs_train eogs_warnings)
@@ -131,3 +140,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
     target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
   endforeach()
 endif()
+
+# The QGIS Processing scripts (qgis-scripts/) in real QGIS, headless: registration,
+# processing.run of the evaluation on JAX_068, loaded and styled outputs, errors, cancel.
+# Skips (exit 77, saying why) without the JAX_068 data.
+add_test(NAME qgis/ProcessingScripts
+  COMMAND ${EOGS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/qgis/qgis_processing_test.py
+          --eogs $<TARGET_FILE:eogs> --source ${PROJECT_SOURCE_DIR} --data ${EOGS_DATA_DIR})
+set_tests_properties(qgis/ProcessingScripts PROPERTIES
+  LABELS qgis SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

@@ -59,12 +59,6 @@ void CheckOutputFolder(const std::string& command,
                        const std::string& option,
                        const std::string& folder,
                        bool overwrite) {
-  const fs::path parent = fs::path(folder).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent)) {
-    throw ConfigError(command + ": the folder '" + parent.string() + "' above " + option +
-                      " does not exist; expected an existing folder (" + option + "=" + folder +
-                      ")");
-  }
   if (fs::exists(folder) && !fs::is_directory(folder)) {
     throw ConfigError(command + ": " + option + " exists and is not a folder; expected a folder (" +
                       option + "=" + folder + ") [" + folder + "]");

@@ -40,8 +40,8 @@ void CheckOutputPath(const std::string& command,
                      const std::string& path,
                      bool overwrite);
 
-// Same for an output folder: an existing non-empty folder needs `overwrite`; its parent must
-// exist.
+// For an output folder (created with its parents by the command): an existing non-empty folder
+// needs `overwrite`; an existing file there is refused.
 void CheckOutputFolder(const std::string& command,
                        const std::string& option,
                        const std::string& folder,

@@ -24,4 +24,4 @@ mkdir -p "$out"
   --overwrite --progress
 
 # The products as GIS tools see them: UTM CRS, NaN nodata, units, statistics, overviews.
-gdalinfo -stats "$out/s2p_error_map.tif" | grep -E "EPSG\",32617|NoData|Unit|STATISTICS_MEAN|Overviews"
+gdalinfo -stats "$out/s2p_error_map.tif" | grep -E 'ID\["EPSG",32617\]\]$|NoData|Unit Type|STATISTICS_MEAN|Overviews'

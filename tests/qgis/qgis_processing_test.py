@@ -7,7 +7,8 @@ Starts QgsApplication with a throw-away profile, initialises Processing, registe
 qgis-scripts/ as a scripts folder (as a user would), then runs "Evaluate DSM against LiDAR"
 through processing.run on the JAX_068 truth and the s2p peer DSM: checks the metrics, the
 progress, the loaded layers (CRS, extent, styles), a failing input (the tool's ERROR line in
-the QgsProcessingException), a missing input, a bad executable setting and cancelling.
+the QgsProcessingException), a missing input, a bad executable setting and cancelling; and
+"Render training view" on a few-iteration run of a small synthetic scene.
 Exit 0 = all passed, 77 = skipped (CTest SKIP_RETURN_CODE; the reason is printed), 1 = failed.
 """
 
@@ -21,6 +22,8 @@ import time
 import unittest
 
 SKIP = 77
+NO_DATA = ("no JAX_068 data at {} (the evaluation tests score its s2p peer DSM against its "
+           "LiDAR)")
 ARGS = None
 TIMINGS = {}
 
@@ -89,16 +92,9 @@ class RecordingFeedback:
 class EogsProcessingScriptsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        from qgis.core import QgsApplication, QgsSettings
-        from processing.core.ProcessingConfig import ProcessingConfig
-        started = time.monotonic()
-        QgsSettings().remove("eogs/executable")
-        os.environ["EOGS_EXECUTABLE"] = ARGS.eogs
-        ProcessingConfig.setSettingValue("SCRIPTS_FOLDERS",
-                                         os.path.join(ARGS.source, "qgis-scripts"))
-        QgsApplication.processingRegistry().providerById("script").refreshAlgorithms()
-        TIMINGS["register_scripts_s"] = time.monotonic() - started
         cls.jax = os.path.join(ARGS.data, "jax_068")
+        if not os.path.isdir(cls.jax):
+            raise unittest.SkipTest(NO_DATA.format(cls.jax))
         cls.truth = os.path.join(cls.jax, "truth", "JAX_068_DSM.tif")
         cls.peer_dsm = os.path.join(cls.jax, "peers", "s2p_6views_ba_dsm.tif")
         cls.work = tempfile.TemporaryDirectory(prefix="eogs_qgis_")
@@ -267,19 +263,98 @@ class EogsProcessingScriptsTest(unittest.TestCase):
         self.assertFalse(os.path.exists(parameters["REPORT"]))
 
 
+class EogsRenderScriptTest(unittest.TestCase):
+    """"Render training view" on a run trained for a few iterations on a small synthetic scene
+    (eogs synth -> prepare -> train), so that it needs no data folder."""
+
+    @classmethod
+    def setUpClass(cls):
+        started = time.monotonic()
+        cls.work = tempfile.TemporaryDirectory(prefix="eogs_qgis_render_")
+        scene = os.path.join(cls.work.name, "scene")
+        manifest = os.path.join(cls.work.name, "scene.json")
+        cls.run_dir = os.path.join(cls.work.name, "run")
+        for command in (["synth", "-o", scene, "--size-m", "64", "--views", "3"],
+                        ["prepare"] + sorted(
+                            os.path.join(scene, "images", "SYN_00{}_PAN.ntf".format(i))
+                            for i in (1, 2, 3)) + ["-o", manifest, "--height-range", "-5", "40"],
+                        ["train", manifest, "-o", cls.run_dir, "--iterations", "3", "--mode",
+                         "pan1", "--threads", "2"]):
+            subprocess.run([ARGS.eogs] + command + ["-q"], check=True)
+        TIMINGS["render_fixture_s"] = time.monotonic() - started
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def setUp(self):
+        from qgis.core import QgsProject
+        QgsProject.instance().clear()
+
+    def test_nadir_render_loads_georeferenced_and_styled(self):
+        from qgis.core import QgsProject, QgsRasterLayer
+        folder = os.path.join(self.work.name, "nadir")
+        results = EogsProcessingScriptsTest.run_and_load(
+            "script:render_view",
+            {"RUN_DIR": self.run_dir, "VIEW": "nadir", "PRODUCTS": [0, 1], "OUTPUT": folder},
+            RecordingFeedback.make())
+        self.assertEqual(sorted(os.path.basename(p) for p in results["LAYERS"]),
+                         ["nadir_altitude.tif", "nadir_image.tif"])
+        altitude = QgsRasterLayer(os.path.join(folder, "nadir_altitude.tif"), "a", "gdal")
+        self.assertTrue(altitude.isValid())
+        self.assertEqual(altitude.crs().authid(), "EPSG:32617")  # synth's scene: UTM 17N
+        self.assertGreater(altitude.extent().width(), 60.0)  # the 64 m scene, in metres
+        renderers = sorted(layer.renderer().type()
+                           for layer in QgsProject.instance().mapLayers().values()
+                           if layer.source().endswith("nadir_altitude.tif"))
+        self.assertEqual(renderers, ["hillshade", "singlebandpseudocolor"])
+        images = [layer for layer in QgsProject.instance().mapLayers().values()
+                  if layer.source().endswith("nadir_image.tif")]
+        self.assertEqual(len(images), 1)
+        self.assertTrue(images[0].isValid())
+
+    def test_unknown_view_raises_with_the_tool_error_line(self):
+        from qgis.core import QgsProcessingException
+        with self.assertRaises(QgsProcessingException) as caught:
+            EogsProcessingScriptsTest.run_and_load(
+                "script:render_view",
+                {"RUN_DIR": self.run_dir, "VIEW": "NO_SUCH_VIEW",
+                 "OUTPUT": os.path.join(self.work.name, "bad")},
+                RecordingFeedback.make())
+        message = str(caught.exception)
+        self.assertIn("ERROR: render: no view 'NO_SUCH_VIEW'", message)
+        self.assertIn("SYN_001_PAN", message)
+
+
+def register_scripts():
+    """As a user would: qgis-scripts/ as the Processing scripts folder, eogs from the
+    environment (the QGIS setting stays unset)."""
+    from qgis.core import QgsApplication, QgsSettings
+    from processing.core.ProcessingConfig import ProcessingConfig
+    started = time.monotonic()
+    QgsSettings().remove("eogs/executable")
+    os.environ["EOGS_EXECUTABLE"] = ARGS.eogs
+    ProcessingConfig.setSettingValue("SCRIPTS_FOLDERS", os.path.join(ARGS.source, "qgis-scripts"))
+    QgsApplication.processingRegistry().providerById("script").refreshAlgorithms()
+    TIMINGS["register_scripts_s"] = time.monotonic() - started
+
+
 def main():
     global ARGS
     ARGS, rest = parse_arguments()
-    if not os.path.isdir(os.path.join(ARGS.data, "jax_068")):
-        print("SKIPPED: no JAX_068 data at {} (the QGIS tests evaluate its peer DSM against its "
-              "LiDAR)".format(os.path.join(ARGS.data, "jax_068")))
-        return SKIP
     with tempfile.TemporaryDirectory(prefix="eogs_qgis_profile_") as profile:
         app = start_qgis(profile)
+        register_scripts()
         program = unittest.main(argv=[sys.argv[0]] + rest, exit=False, verbosity=2)
         app.exitQgis()
     print("timings: " + ", ".join("{} {:.2f}".format(k, v) for k, v in TIMINGS.items()))
-    return 0 if program.result.wasSuccessful() else 1
+    if not program.result.wasSuccessful():
+        return 1
+    if program.result.skipped:
+        # The JAX_068 part did not run: report the whole test as skipped, saying why.
+        print("SKIPPED: " + "; ".join(sorted({reason for _, reason in program.result.skipped})))
+        return SKIP
+    return 0
 
 
 if __name__ == "__main__":

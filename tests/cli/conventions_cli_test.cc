@@ -55,7 +55,7 @@ TEST(ConventionsCli, EveryCommandHasHelpWithTheSharedOptions) {
   for (const std::string& command : kWritingCommands) {
     EXPECT_THAT(RunEogs({command, "--help"}).out, HasSubstr("--overwrite")) << command;
   }
-  for (const std::string& command : {"eval", "dsm", "render"}) {
+  for (const std::string command : {"eval", "dsm", "render"}) {
     EXPECT_THAT(RunEogs({command, "--help"}).out, HasSubstr("--co")) << command;
   }
 }
@@ -102,7 +102,7 @@ TEST(ConventionsCli, WrongArgumentsAreUsageErrorsNamingTheCommandsHelp) {
     EXPECT_THAT(r.err, HasSubstr("eogs " + command + " --help")) << command;
     ExpectNoTrace(r);
   }
-  for (const std::string& command : {"eval", "dsm", "prepare", "render", "synth", "info"}) {
+  for (const std::string command : {"eval", "dsm", "prepare", "render", "synth", "info"}) {
     const auto r = RunEogs({command});  // required arguments missing
     EXPECT_EQ(r.exit_code, 2) << command;
     EXPECT_THAT(r.err, HasSubstr("required")) << command << ": " << r.err;
@@ -253,7 +253,8 @@ TEST_F(JaxRasterOutputs, GtiffAndCreationOptionsAreHonoured) {
   EXPECT_EQ(doc["metadata"]["IMAGE_STRUCTURE"]["COMPRESSION"], "LZW");
   EXPECT_EQ(doc["bands"][0]["block"], nlohmann::json::array({128, 128}));
   EXPECT_FALSE(doc["bands"][0].contains("overviews"));
-  EXPECT_NE(ValidateCog(error_map).exit_code, 0) << "a plain tiled GTiff is not a COG here";
+  // Written by the GTiff driver, not the COG one (which marks its files LAYOUT=COG).
+  EXPECT_FALSE(doc["metadata"]["IMAGE_STRUCTURE"].contains("LAYOUT"));
 }
 
 TEST_F(JaxRasterOutputs, ConfigReachesGdalBeforeTheDriversRegister) {

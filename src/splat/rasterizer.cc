@@ -48,6 +48,7 @@ int SlotSize(int num_channels) { return kSlotChannels + num_channels; }
 
 struct RenderState::Impl {
   int width = 0, height = 0, tile_size = 0, tiles_x = 0, tiles_y = 0, feature_dim = 0;
+  int rendered_features = 0;  // feature channels composited: feature_dim, or 0 (altitude_only)
   RasterKernel kernel = RasterKernel::kScalar;
   std::vector<Splat2D> splats;             // [N]
   std::vector<std::int32_t> tile_box;      // [N, 4] tx0, ty0, tx1, ty1 inclusive; empty: tx1 < tx0
@@ -60,7 +61,8 @@ struct RenderState::Impl {
   std::vector<std::int64_t> tile_contributions;  // [tiles]
   mutable std::vector<float> pair_grads;         // [pairs, slot] backward scratch
   std::vector<std::uint64_t> sort_keys, sort_scratch;  // radix sort scratch
-  std::vector<float> altitude;                         // [N] scratch
+  std::vector<std::uint32_t> bin_counts;  // [chunks, tiles] binning counts, then cursors
+  std::vector<float> altitude;            // [N] scratch
   std::vector<double> conic_opacity;  // [N, 4] Σ₂⁻¹ (a, b, c) and o in double, for the backward
 };
 
@@ -868,6 +870,8 @@ void PickKernels(RasterKernel kernel, ForwardFn* forward, BackwardFn* backward) 
 
 void Kernels(RasterKernel kernel, int num_channels, ForwardFn* forward, BackwardFn* backward) {
   switch (num_channels) {
+    case 1:
+      return PickKernels<1>(kernel, forward, backward);
     case 2:
       return PickKernels<2>(kernel, forward, backward);
     case 3:
@@ -887,6 +891,7 @@ void Kernels(RasterKernel kernel, int num_channels, ForwardFn* forward, Backward
 
 constexpr std::size_t kGaussianGrain = 4096;
 constexpr std::size_t kTileGrain = 4;
+constexpr std::size_t kBinGrain = 32768;  // ordered Gaussians per binning chunk
 
 }  // namespace
 
@@ -911,10 +916,12 @@ void RasterizeForward(const GaussianModel& model,
       << "camera raster " << camera.width << "x" << camera.height;
   RenderState::Impl& st = state->impl();
   const std::size_t n = model.size();
-  const int d = model.feature_dim, num_channels = d + 1;
+  // Channels composited: the rendered features, then the altitude.
+  const int d = settings.altitude_only ? 0 : model.feature_dim, num_channels = d + 1;
   st.width = camera.width;
   st.height = camera.height;
-  st.feature_dim = d;
+  st.feature_dim = model.feature_dim;
+  st.rendered_features = d;
   st.kernel = settings.kernel;
   st.tile_size = settings.tile_size;
   const int ts = st.tile_size;
@@ -969,7 +976,8 @@ void RasterizeForward(const GaussianModel& model,
       s.y_min = static_cast<std::int32_t>(y_lo);
       s.y_max = static_cast<std::int32_t>(y_hi);
       for (int c = 0; c < d; ++c) {
-        s.channel[c] = static_cast<float>(FeatureToColour(model.features[g * d + c]));
+        s.channel[c] =
+            static_cast<float>(FeatureToColour(model.features[g * model.feature_dim + c]));
       }
       s.channel[d] = static_cast<float>(p.uva[2]);
       altitude[g] = s.channel[d];
@@ -984,16 +992,12 @@ void RasterizeForward(const GaussianModel& model,
   // each its gradient slots in index order.
   st.pair_offset.assign(n + 1, 0);
   st.sort_keys.clear();
-  std::vector<std::uint32_t> tile_count(num_tiles + 1, 0);
   for (std::size_t g = 0; g < n; ++g) {
     const std::int32_t* box = &st.tile_box[4 * g];
     std::uint64_t tiles = 0;
     if (box[2] >= box[0]) {
       tiles = static_cast<std::uint64_t>(box[2] - box[0] + 1) * (box[3] - box[1] + 1);
       st.sort_keys.push_back(static_cast<std::uint64_t>(DescendingKey(altitude[g])) << 32 | g);
-      for (int ty = box[1]; ty <= box[3]; ++ty) {
-        for (int tx = box[0]; tx <= box[2]; ++tx) ++tile_count[ty * st.tiles_x + tx];
-      }
     }
     const std::uint64_t next = st.pair_offset[g] + tiles;
     if (next > std::numeric_limits<std::uint32_t>::max()) {
@@ -1002,26 +1006,56 @@ void RasterizeForward(const GaussianModel& model,
     st.pair_offset[g + 1] = static_cast<std::uint32_t>(next);
   }
   RadixSortByHighWord(&st.sort_keys, &st.sort_scratch);
-  st.order.resize(st.sort_keys.size());
-  for (std::size_t i = 0; i < st.sort_keys.size(); ++i) {
+  const std::size_t num_visible = st.sort_keys.size();
+  st.order.resize(num_visible);
+  for (std::size_t i = 0; i < num_visible; ++i) {
     st.order[i] = static_cast<std::uint32_t>(st.sort_keys[i] & 0xFFFFFFFFu);
   }
 
-  // 3. Bin: per-tile lists in front-to-back order (counting sort by tile of the ordered pairs).
-  st.tile_begin.assign(num_tiles + 1, 0);
-  for (int t = 0; t < num_tiles; ++t) st.tile_begin[t + 1] = st.tile_begin[t] + tile_count[t];
-  const std::uint32_t num_pairs = st.pair_offset[n];
-  st.entries.resize(num_pairs);
-  std::vector<std::uint32_t> cursor(st.tile_begin.begin(), st.tile_begin.end() - 1);
-  for (std::uint32_t g : st.order) {
+  // 3. Bin: per-tile lists in front-to-back order, a counting sort by tile of the ordered pairs.
+  // The ordered list is cut into chunks that count, then write, their pairs in parallel; chunk k
+  // writes each tile's entries after those of chunks < k, so the lists are those of a serial
+  // pass whatever the thread count.
+  const std::size_t num_chunks = std::max<std::size_t>(1, util::NumChunks(num_visible, kBinGrain));
+  st.bin_counts.assign(num_chunks * num_tiles, 0);
+  auto for_each_tile_of = [&](std::uint32_t g, auto&& visit) {
     const std::int32_t* box = &st.tile_box[4 * g];
-    std::uint32_t pair = st.pair_offset[g];
     for (int ty = box[1]; ty <= box[3]; ++ty) {
-      for (int tx = box[0]; tx <= box[2]; ++tx) {
-        st.entries[cursor[ty * st.tiles_x + tx]++] = TileEntry{g, pair++};
-      }
+      for (int tx = box[0]; tx <= box[2]; ++tx) visit(ty * st.tiles_x + tx);
+    }
+  };
+  util::ParallelForChunks(num_chunks, [&](std::size_t chunk) {
+    std::uint32_t* counts = &st.bin_counts[chunk * num_tiles];
+    const std::size_t end = std::min(num_visible, (chunk + 1) * kBinGrain);
+    for (std::size_t i = chunk * kBinGrain; i < end; ++i) {
+      for_each_tile_of(st.order[i], [&](int t) { ++counts[t]; });
+    }
+  });
+  // bin_counts becomes each chunk's first slot per tile; tile_begin the tiles' list starts.
+  st.tile_begin.assign(num_tiles + 1, 0);
+  std::uint32_t running = 0;
+  for (int t = 0; t < num_tiles; ++t) {
+    st.tile_begin[t] = running;
+    for (std::size_t chunk = 0; chunk < num_chunks; ++chunk) {
+      std::uint32_t& slot = st.bin_counts[chunk * num_tiles + t];
+      const std::uint32_t count = slot;
+      slot = running;
+      running += count;
     }
   }
+  st.tile_begin[num_tiles] = running;
+  const std::uint32_t num_pairs = st.pair_offset[n];
+  EOGS_CHECK(running == num_pairs) << running << " binned pairs, " << num_pairs << " counted";
+  st.entries.resize(num_pairs);
+  util::ParallelForChunks(num_chunks, [&](std::size_t chunk) {
+    std::uint32_t* cursor = &st.bin_counts[chunk * num_tiles];
+    const std::size_t end = std::min(num_visible, (chunk + 1) * kBinGrain);
+    for (std::size_t i = chunk * kBinGrain; i < end; ++i) {
+      const std::uint32_t g = st.order[i];
+      std::uint32_t pair = st.pair_offset[g];
+      for_each_tile_of(g, [&](int t) { st.entries[cursor[t]++] = TileEntry{g, pair++}; });
+    }
+  });
 
   // 4. Composite every tile.
   RenderOutput& out = *output;
@@ -1032,7 +1066,11 @@ void RasterizeForward(const GaussianModel& model,
       *image = util::ImageF(channels, st.height, st.width);
     }
   };
-  reshape(&out.features, d);
+  if (d > 0) {
+    reshape(&out.features, d);
+  } else {
+    out.features = util::ImageF();
+  }
   reshape(&out.altitude_m, 1);
   reshape(&out.opacity, 1);
   out.num_contributions = 0;
@@ -1066,13 +1104,14 @@ void RasterizeBackward(const GaussianModel& model,
   EOGS_CHECK(grads != nullptr);
   const RenderState::Impl& st = state.impl();
   const std::size_t n = model.size();
-  const int d = model.feature_dim, num_channels = d + 1;
-  EOGS_CHECK(st.width == camera.width && st.height == camera.height && st.feature_dim == d &&
-             st.splats.size() == n && st.kernel == settings.kernel &&
-             st.tile_size == settings.tile_size)
+  const int feature_dim = model.feature_dim;
+  const int d = settings.altitude_only ? 0 : feature_dim, num_channels = d + 1;
+  EOGS_CHECK(st.width == camera.width && st.height == camera.height &&
+             st.feature_dim == feature_dim && st.rendered_features == d && st.splats.size() == n &&
+             st.kernel == settings.kernel && st.tile_size == settings.tile_size)
       << "RasterizeBackward needs the state of the matching RasterizeForward";
-  EOGS_CHECK(grads->size() == n && grads->feature_dim == d && grads->dL_dmeans.size() == 3 * n &&
-             grads->dL_dfeatures.size() == n * d)
+  EOGS_CHECK(grads->size() == n && grads->feature_dim == feature_dim &&
+             grads->dL_dmeans.size() == 3 * n && grads->dL_dfeatures.size() == n * feature_dim)
       << "gradient buffers must be shaped like the model";
   auto plane_or_null = [&](const util::ImageF& image, int channels, int c) -> const float* {
     if (image.empty()) return nullptr;
@@ -1096,6 +1135,8 @@ void RasterizeBackward(const GaussianModel& model,
                   plane_or_null(output_grads.dL_dopacity, 1, 0),
                   st.pair_grads.data(),
                   slot_size};
+  EOGS_CHECK(d > 0 || output_grads.dL_dfeatures.empty())
+      << "an altitude_only render has no feature output to take a gradient from";
   for (int c = 0; c < d; ++c) job.dL_dchannel[c] = plane_or_null(output_grads.dL_dfeatures, d, c);
   job.dL_dchannel[d] = plane_or_null(output_grads.dL_daltitude_m, 1, 0);
   ForwardFn forward;
@@ -1155,7 +1196,7 @@ void RasterizeBackward(const GaussianModel& model,
       grads->dL_dopacity_logits[g] +=
           static_cast<float>(sum[kSlotOpacity] * opacity * (1.0 - opacity));
       for (int c = 0; c < d; ++c) {
-        grads->dL_dfeatures[g * d + c] +=
+        grads->dL_dfeatures[g * feature_dim + c] +=
             static_cast<float>(sum[kSlotChannels + c] * kColourPerFeature);
       }
       chunk_db[chunk] += Eigen::Vector2d(dL_du, dL_dv);

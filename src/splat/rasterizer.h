@@ -1,8 +1,8 @@
 // Differentiable tile rasterizer of 3D Gaussians seen by an affine satellite camera
 // (METHOD §3.1–3.4). Per Gaussian: (u, v, a) = A·μ + b; 2D mean in pixels
-// p = ((u+1)·W − 1)/2 (camera/pixel_convention.h); screen covariance Σ₂ = J·Σ·Jᵀ + 0.3 px²·I with the
-// constant Jacobian J = diag(W/2, H/2)·A[0:2, :]; altitude a = A₃·μ + b₃ in metres. Gaussians are
-// composited front to back in order of decreasing altitude (ties: lower index first), with
+// p = ((u+1)·W − 1)/2 (camera/pixel_convention.h); screen covariance Σ₂ = J·Σ·Jᵀ + 0.3 px²·I with
+// the constant Jacobian J = diag(W/2, H/2)·A[0:2, :]; altitude a = A₃·μ + b₃ in metres. Gaussians
+// are composited front to back in order of decreasing altitude (ties: lower index first), with
 //   α = min(0.99, o·exp(−½ dᵀ Σ₂⁻¹ d)),  d = pixel centre − p,
 // a pair contributing only if α ≥ 1/255 and dᵀ Σ₂⁻¹ d ≤ 9 (the 3σ ellipse, the reference's
 // 3σ extent), and a pixel stopping before the Gaussian that would take its transmittance T
@@ -53,13 +53,17 @@ struct RenderSettings {
   // o·G ≥ 1/255 (exact culling of zero-contribution pairs). false: bin by the reference's
   // square of half-side ceil(3·sqrt(λmax)) (more pairs, same image).
   bool tight_bounds = true;
+  // true: composite the altitude (and opacity) only; RenderOutput::features stays empty and the
+  // backward takes no feature gradient. Same altitude and opacity as a full render, at a fraction
+  // of the cost (the sun render of the shadow model needs nothing else).
+  bool altitude_only = false;
 
   // Throws ConfigError naming the field when a setting is out of range for `feature_dim`.
   void Check(int feature_dim) const;
 };
 
 struct RenderOutput {
-  util::ImageF features;               // [d, H, W]
+  util::ImageF features;               // [d, H, W] (empty with altitude_only)
   util::ImageF altitude_m;             // [1, H, W] metres
   util::ImageF opacity;                // [1, H, W] accumulated opacity 1 − T_final
   std::int64_t num_contributions = 0;  // Gaussian-pixel pairs composited

@@ -361,6 +361,47 @@ TEST(Determinism, SameInputsGiveIdenticalBytesForAnyThreadCount) {
   ExpectIdentical(two_a, one);
 }
 
+// The sun render composites the altitude only: its altitude, opacity and gradients must be the
+// full render's (given no feature gradient), for every kernel.
+TEST(AltitudeOnly, SameAltitudeOpacityAndGradientsAsTheFullRender) {
+  const camera::AffineCamera cam = TestCamera(72, 56, 30.0);
+  const GaussianModel model = RandomScene(600, 3, 31, cam, 30.0, 0.4, 3.0);
+  const LossWeights lw = RandomWeights(3, 56, 72, 32);
+  for (const Variant& v : kVariants) {
+    SCOPED_TRACE(v.name);
+    RenderSettings full = Settings(3, v.kernel, v.tile_size, v.tight);
+    RenderSettings altitude = full;
+    altitude.altitude_only = true;
+    RenderState full_state, altitude_state;
+    const RenderOutput a = RasterizeForward(model, cam, full, &full_state);
+    const RenderOutput b = RasterizeForward(model, cam, altitude, &altitude_state);
+    EXPECT_TRUE(b.features.empty());
+    EXPECT_EQ(a.num_contributions, b.num_contributions);
+    for (std::size_t i = 0; i < a.altitude_m.data().size(); ++i) {
+      ASSERT_NEAR(a.altitude_m.data()[i], b.altitude_m.data()[i], 1e-5) << i;
+      ASSERT_NEAR(a.opacity.data()[i], b.opacity.data()[i], 1e-6) << i;
+    }
+    GaussianGrads ga = GaussianGrads::ZerosLike(model), gb = GaussianGrads::ZerosLike(model);
+    CameraGrads ca, cb;
+    RasterizeBackward(model, cam, full, full_state, {{}, lw.w_altitude, lw.w_opacity}, &ga, &ca);
+    RasterizeBackward(
+        model, cam, altitude, altitude_state, {{}, lw.w_altitude, lw.w_opacity}, &gb, &cb);
+    auto expect_close = [](const std::vector<float>& x, const std::vector<float>& y) {
+      ASSERT_EQ(x.size(), y.size());
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        ASSERT_NEAR(x[i], y[i], 1e-5 * std::max(1.0f, std::abs(x[i]))) << i;
+      }
+    };
+    expect_close(ga.dL_dmeans, gb.dL_dmeans);
+    expect_close(ga.dL_dlog_scales, gb.dL_dlog_scales);
+    expect_close(ga.dL_dquats, gb.dL_dquats);
+    expect_close(ga.dL_dopacity_logits, gb.dL_dopacity_logits);
+    for (float f : gb.dL_dfeatures) ASSERT_EQ(f, 0.0f);
+    EXPECT_NEAR(ca.dL_db_uv[0], cb.dL_db_uv[0], 1e-6 * std::max(1.0, std::abs(ca.dL_db_uv[0])));
+    EXPECT_NEAR(ca.dL_db_uv[1], cb.dL_db_uv[1], 1e-6 * std::max(1.0, std::abs(ca.dL_db_uv[1])));
+  }
+}
+
 TEST(Settings, RejectsBadValuesNamingTheField) {
   RenderSettings s = Settings(3, RasterKernel::kVectorized, 16, true);
   try {

@@ -8,6 +8,7 @@ add_executable(eogs
   info_command.cc
   prepare_command.cc
   render_command.cc
+  run_command.cc
   synth_command.cc
   train_command.cc
   version_command.cc)
@@ -22,3 +23,4 @@ target_link_libraries(eogs PRIVATE eogs_synth)
 target_link_libraries(eogs PRIVATE eogs_pipeline)
 target_link_libraries(eogs PRIVATE eogs_train)
 target_link_libraries(eogs PRIVATE eogs_dsm)
+target_link_libraries(eogs PRIVATE eogs_workflow)

@@ -8,6 +8,7 @@
 
 namespace eogs::app {
 
+std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakePrepareCommand();
 std::unique_ptr<Command> MakeTrainCommand();
@@ -19,6 +20,7 @@ std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeDsmCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
+    MakeRunCommand,
     MakeInfoCommand,
     MakePrepareCommand,
     MakeTrainCommand,

@@ -119,6 +119,11 @@ eogs_add_test(MODULE dsm_cli LABEL cli
   LIBS eogs_dsm GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_dsm_cli_test PRIVATE unit/dsm)
 
+# `eogs run` end to end on a small synthetic scene: products, report, skipping, resumption.
+eogs_add_test(MODULE run_cli LABEL cli
+  SRCS cli/run_cli_test.cc
+  LIBS eogs_io GDAL::GDAL nlohmann_json::nlohmann_json)
+
 # End to end on real and synthetic data (minutes): training, DSM, accuracy.
 eogs_add_test(MODULE integration LABEL integration
   SRCS integration/jax_crop_dsm_test.cc integration/synth_dsm_test.cc

@@ -10,6 +10,7 @@ add_executable(eogs
   output_options.cc
   prepare_command.cc
   render_command.cc
+  run_command.cc
   synth_command.cc
   train_command.cc
   version_command.cc)
@@ -24,3 +25,4 @@ target_link_libraries(eogs PRIVATE eogs_synth)
 target_link_libraries(eogs PRIVATE eogs_pipeline)
 target_link_libraries(eogs PRIVATE eogs_train)
 target_link_libraries(eogs PRIVATE eogs_dsm)
+target_link_libraries(eogs PRIVATE eogs_workflow)

@@ -2,7 +2,8 @@
 
 `eogs run IMAGES... -o OUT/` runs the whole pipeline (prepare, train with the chosen preset,
 DSM, mesh, orthophoto, and the evaluation when a truth DSM is given) and lists its products in
-OUT/run_report.json ("products": {kind: path relative to OUT}); the rasters among them are
+OUT/run_report.json ("products": [{"stage", "kind", "path" relative to OUT, "description"}],
+schemas/run_report.schema.json); the rasters among them are
 loaded with the eogs styles (DSM: colour ramp over a hillshade; error map: diverging ramp).
 """
 
@@ -90,8 +91,9 @@ class EogsReconstructDsm(QgsProcessingAlgorithm):
         if not os.path.isfile(report_path):
             raise QgsProcessingException("eogs run wrote no run report at " + report_path)
         with open(report_path, encoding="utf-8") as stream:
-            products = json.load(stream).get("products", {})
-        for kind, relative in sorted(products.items()):
+            products = json.load(stream).get("products", [])
+        for product in products:
+            kind, relative = product.get("kind", ""), product.get("path", "")
             path = os.path.join(folder, relative) if isinstance(relative, str) else ""
             if not path.lower().endswith(RASTER_SUFFIXES) or not os.path.isfile(path):
                 continue

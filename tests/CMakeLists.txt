@@ -48,6 +48,10 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
+eogs_add_test(MODULE flow
+  SRCS unit/flow/image_shift_test.cc
+  LIBS eogs_flow eogs_io)
+
 eogs_add_test(MODULE train
   SRCS
     unit/train/adam_test.cc
@@ -131,3 +135,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
     target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
   endforeach()
 endif()
+
+# Benchmark (not a test): cost of the flow pointing correction at JAX_068 resolution.
+add_executable(eogs_flow_bench unit/flow/flow_bench.cc)
+target_link_libraries(eogs_flow_bench PRIVATE eogs_flow eogs_io GDAL::GDAL eogs_warnings)

@@ -1,0 +1,277 @@
+#include "flow/image_shift.h"
+
+#include "util/check.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace eogs::flow {
+namespace {
+
+// Channel mean of a [C, H, W] image as one [H, W] plane.
+std::vector<float> Gray(const util::ImageF& image) {
+  const std::size_t n = image.plane_size();
+  std::vector<float> gray(image.plane(0), image.plane(0) + n);
+  for (int c = 1; c < image.channels(); ++c) {
+    const float* p = image.plane(c);
+    for (std::size_t i = 0; i < n; ++i) gray[i] += p[i];
+  }
+  const float inv = 1.0f / static_cast<float>(image.channels());
+  for (float& g : gray) g *= inv;
+  return gray;
+}
+
+// Value at fraction q of the sorted finite values (nth_element on a copy).
+float Quantile(std::vector<float> values, double q) {
+  if (values.empty()) return 0.0f;
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[static_cast<std::size_t>(k)];
+}
+
+cv::Mat ToEightBit(const std::vector<float>& gray, int h, int w, float low, float high) {
+  cv::Mat out(h, w, CV_8UC1);
+  const float scale = 255.0f / (high - low);
+  for (int y = 0; y < h; ++y) {
+    auto* row = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      const float g = gray[static_cast<std::size_t>(y) * w + x];
+      const float v = std::isfinite(g) ? (g - low) * scale : 0.0f;
+      row[x] = static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 255.0f)));
+    }
+  }
+  return out;
+}
+
+// Weighted median (the smallest value whose cumulative weight reaches half the total) or
+// weighted mean of `values`.
+double Reduce(std::vector<std::pair<float, float>> values, ShiftReduction reduction) {
+  double total = 0;
+  for (const auto& [v, wt] : values) total += wt;
+  if (reduction == ShiftReduction::kMean) {
+    double sum = 0;
+    for (const auto& [v, wt] : values) sum += static_cast<double>(v) * wt;
+    return sum / total;
+  }
+  std::sort(values.begin(), values.end());
+  double cumulative = 0;
+  for (const auto& [v, wt] : values) {
+    cumulative += wt;
+    if (cumulative >= 0.5 * total) return v;
+  }
+  return values.back().first;
+}
+
+int OpenCvPreset(DisPreset preset) {
+  switch (preset) {
+    case DisPreset::kUltrafast:
+      return cv::DISOpticalFlow::PRESET_ULTRAFAST;
+    case DisPreset::kFast:
+      return cv::DISOpticalFlow::PRESET_FAST;
+    default:
+      return cv::DISOpticalFlow::PRESET_MEDIUM;
+  }
+}
+
+ImageShift EstimateByDis(const std::vector<float>& obs,
+                         const std::vector<float>& ren,
+                         int h,
+                         int w,
+                         const ShiftOptions& options,
+                         const util::ImageF* weights) {
+  ImageShift shift;
+  std::vector<float> both;
+  both.reserve(obs.size() + ren.size());
+  for (const auto* g : {&obs, &ren})
+    for (float v : *g)
+      if (std::isfinite(v)) both.push_back(v);
+  const float low = Quantile(both, 0.005);
+  const float high = Quantile(std::move(both), 0.995);
+  if (!(high > low)) return shift;  // constant images: no texture, no shift
+  const cv::Mat obs8 = ToEightBit(obs, h, w, low, high);
+  const cv::Mat ren8 = ToEightBit(ren, h, w, low, high);
+  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(OpenCvPreset(options.dis_preset));
+  cv::Mat flow;  // CV_32FC2: obs(p) ≈ ren(p + flow(p))
+  dis->calc(obs8, ren8, flow);
+  std::vector<std::pair<float, float>> fx, fy;
+  fx.reserve(static_cast<std::size_t>(h) * w);
+  fy.reserve(static_cast<std::size_t>(h) * w);
+  const int b = options.border_px;
+  for (int y = b; y < h - b; ++y) {
+    const auto* row = flow.ptr<cv::Vec2f>(y);
+    for (int x = b; x < w - b; ++x) {
+      const float wt = weights ? weights->at(0, y, x) : 1.0f;
+      if (!(wt > 0) || !std::isfinite(row[x][0]) || !std::isfinite(row[x][1])) continue;
+      fx.emplace_back(row[x][0], wt);
+      fy.emplace_back(row[x][1], wt);
+    }
+  }
+  if (fx.empty()) return shift;
+  shift.num_pixels = static_cast<std::int64_t>(fx.size());
+  shift.dx_px = Reduce(fx, options.reduction);
+  shift.dy_px = Reduce(fy, options.reduction);
+  std::vector<float> deviation(fx.size());
+  for (std::size_t i = 0; i < fx.size(); ++i)
+    deviation[i] = static_cast<float>(std::abs(fx[i].first - shift.dx_px) +
+                                      std::abs(fy[i].first - shift.dy_px));
+  shift.spread_px = Quantile(std::move(deviation), 0.5);
+  shift.response = 1.0;
+  return shift;
+}
+
+ImageShift EstimateByPhaseCorrelation(const std::vector<float>& obs,
+                                      const std::vector<float>& ren,
+                                      int h,
+                                      int w) {
+  ImageShift shift;
+  cv::Mat a(h, w, CV_64FC1), b(h, w, CV_64FC1);
+  for (int y = 0; y < h; ++y) {
+    auto* ra = a.ptr<double>(y);
+    auto* rb = b.ptr<double>(y);
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      ra[x] = std::isfinite(obs[i]) ? obs[i] : 0.0;
+      rb[x] = std::isfinite(ren[i]) ? ren[i] : 0.0;
+    }
+  }
+  cv::Mat window;
+  cv::createHanningWindow(window, a.size(), CV_64F);
+  // phaseCorrelate(a, b) is the translation t with b(p) ≈ a(p − t); obs(p) ≈ ren(p + Δ̄) means
+  // ren(p) ≈ obs(p − Δ̄), so t = Δ̄.
+  double response = 0;
+  const cv::Point2d t = cv::phaseCorrelate(a, b, window, &response);
+  shift.dx_px = t.x;
+  shift.dy_px = t.y;
+  shift.response = response;
+  shift.num_pixels = static_cast<std::int64_t>(h) * w;
+  return shift;
+}
+
+// Per-axis taps of a constant shift with border clamping: output index i reads
+// (1 − f)·in[i0] + f·in[i1] with the coordinate clamp(i + shift, 0, size − 1).
+struct AxisTaps {
+  std::vector<int> i0, i1;
+  std::vector<float> frac;
+};
+
+AxisTaps MakeAxisTaps(int size, double shift) {
+  AxisTaps t;
+  t.i0.resize(size);
+  t.i1.resize(size);
+  t.frac.resize(size);
+  for (int i = 0; i < size; ++i) {
+    const double p = std::clamp(i + shift, 0.0, size - 1.0);
+    const double f = std::floor(p);
+    t.i0[i] = static_cast<int>(f);
+    t.i1[i] = std::min(t.i0[i] + 1, size - 1);
+    t.frac[i] = static_cast<float>(p - f);
+  }
+  return t;
+}
+
+}  // namespace
+
+ImageShift EstimateImageShift(const util::ImageF& observation,
+                              const util::ImageF& render,
+                              const ShiftOptions& options,
+                              const util::ImageF* weights) {
+  EOGS_CHECK(observation.height() == render.height() && observation.width() == render.width())
+      << "observation and render must have the same raster";
+  EOGS_CHECK(observation.channels() >= 1 && render.channels() >= 1);
+  EOGS_CHECK(!weights || (weights->channels() == 1 && weights->height() == observation.height() &&
+                          weights->width() == observation.width()))
+      << "weights must be [1, H, W]";
+  EOGS_CHECK(options.border_px >= 0);
+  const int h = observation.height(), w = observation.width();
+  const std::vector<float> obs = Gray(observation);
+  const std::vector<float> ren = Gray(render);
+  ImageShift shift = options.estimator == ShiftEstimator::kPhaseCorrelate
+                         ? EstimateByPhaseCorrelation(obs, ren, h, w)
+                         : EstimateByDis(obs, ren, h, w, options, weights);
+  shift.magnitude_px = 0.5 * (std::abs(shift.dx_px) + std::abs(shift.dy_px));
+  shift.accepted = shift.num_pixels > 0 && std::isfinite(shift.magnitude_px) &&
+                   shift.magnitude_px < options.max_shift_px;
+  return shift;
+}
+
+util::ImageF ApplyImageShift(const util::ImageF& image, double dx_px, double dy_px) {
+  const int h = image.height(), w = image.width();
+  util::ImageF out(image.channels(), h, w);
+  if (h == 0 || w == 0) return out;
+  const AxisTaps tx = MakeAxisTaps(w, dx_px), ty = MakeAxisTaps(h, dy_px);
+  for (int c = 0; c < image.channels(); ++c) {
+    const float* in = image.plane(c);
+    float* o = out.plane(c);
+    for (int y = 0; y < h; ++y) {
+      const float* r0 = in + static_cast<std::size_t>(ty.i0[y]) * w;
+      const float* r1 = in + static_cast<std::size_t>(ty.i1[y]) * w;
+      const float fy = ty.frac[y];
+      float* orow = o + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const float fx = tx.frac[x];
+        const float top = (1.0f - fx) * r0[tx.i0[x]] + fx * r0[tx.i1[x]];
+        const float bottom = (1.0f - fx) * r1[tx.i0[x]] + fx * r1[tx.i1[x]];
+        orow[x] = (1.0f - fy) * top + fy * bottom;
+      }
+    }
+  }
+  return out;
+}
+
+void ApplyImageShiftBackward(const util::ImageF& dL_dout,
+                             double dx_px,
+                             double dy_px,
+                             util::ImageF* dL_dimage) {
+  EOGS_CHECK(dL_dimage->channels() == dL_dout.channels() &&
+             dL_dimage->height() == dL_dout.height() && dL_dimage->width() == dL_dout.width())
+      << "dL_dimage must be shaped like dL_dout";
+  const int h = dL_dout.height(), w = dL_dout.width();
+  if (h == 0 || w == 0) return;
+  const AxisTaps tx = MakeAxisTaps(w, dx_px), ty = MakeAxisTaps(h, dy_px);
+  for (int c = 0; c < dL_dout.channels(); ++c) {
+    const float* g = dL_dout.plane(c);
+    float* d = dL_dimage->plane(c);
+    for (int y = 0; y < h; ++y) {
+      float* r0 = d + static_cast<std::size_t>(ty.i0[y]) * w;
+      float* r1 = d + static_cast<std::size_t>(ty.i1[y]) * w;
+      const float fy = ty.frac[y];
+      const float* grow = g + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const float fx = tx.frac[x];
+        const float top = (1.0f - fy) * grow[x];
+        const float bottom = fy * grow[x];
+        r0[tx.i0[x]] += (1.0f - fx) * top;
+        r0[tx.i1[x]] += fx * top;
+        r1[tx.i0[x]] += (1.0f - fx) * bottom;
+        r1[tx.i1[x]] += fx * bottom;
+      }
+    }
+  }
+}
+
+std::optional<ShiftEstimator> ShiftEstimatorFromName(const std::string& name) {
+  if (name == "dis") return ShiftEstimator::kDis;
+  if (name == "phase_correlate") return ShiftEstimator::kPhaseCorrelate;
+  return std::nullopt;
+}
+
+std::optional<DisPreset> DisPresetFromName(const std::string& name) {
+  if (name == "ultrafast") return DisPreset::kUltrafast;
+  if (name == "fast") return DisPreset::kFast;
+  if (name == "medium") return DisPreset::kMedium;
+  return std::nullopt;
+}
+
+std::optional<ShiftReduction> ShiftReductionFromName(const std::string& name) {
+  if (name == "median") return ShiftReduction::kMedian;
+  if (name == "mean") return ShiftReduction::kMean;
+  return std::nullopt;
+}
+
+}  // namespace eogs::flow

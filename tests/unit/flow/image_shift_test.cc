@@ -1,0 +1,177 @@
+#include "flow/image_shift.h"
+
+#include "test_support.h"
+
+#include "io/raster_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace eogs::flow {
+namespace {
+
+// A 320 × 320 window of a JAX_068 view (8-bit RGB / 255), read with GDAL through io, starting
+// at (x0, y0) of the file; empty when the data is absent.
+util::ImageF JaxWindow(int x0, int y0, int size) {
+  const auto dir = test::Jax068Dir();
+  if (dir.empty()) return {};
+  const io::GeoRaster r = io::ReadGeoRaster((dir / "images" / "JAX_068_001_RGB.tif").string());
+  util::ImageF out(r.bands(), size, size);
+  for (int c = 0; c < r.bands(); ++c)
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) out.at(c, y, x) = r.data.at(c, y0 + y, x0 + x) / 255.0f;
+  return out;
+}
+
+// The window and a "render" of it whose content is displaced by −shift, i.e. window(p) =
+// render(p + shift): render = ApplyImageShift(window, −shift) on a larger window, cropped, so
+// that no border padding enters the cropped part.
+struct ShiftedPair {
+  util::ImageF observation, render;
+};
+
+ShiftedPair MakePair(double dx, double dy, int size = 320) {
+  const int margin = 16;
+  const util::ImageF big = JaxWindow(200 - margin, 240 - margin, size + 2 * margin);
+  if (big.empty()) return {};
+  const util::ImageF moved = ApplyImageShift(big, -dx, -dy);
+  ShiftedPair pair{util::ImageF(3, size, size), util::ImageF(3, size, size)};
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        pair.observation.at(c, y, x) = big.at(c, y + margin, x + margin);
+        pair.render.at(c, y, x) = moved.at(c, y + margin, x + margin);
+      }
+  return pair;
+}
+
+TEST(ImageShift, ApplyImageShiftFollowsTheConvention) {
+  // out(p) = in(p + shift): an integer shift moves content by exactly that much, with the
+  // border value repeated (border padding).
+  util::ImageF in(1, 4, 5);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 5; ++x) in.at(0, y, x) = static_cast<float>(10 * y + x);
+  const util::ImageF out = ApplyImageShift(in, 1.0, -1.0);
+  EXPECT_FLOAT_EQ(out.at(0, 1, 0), in.at(0, 0, 1));
+  EXPECT_FLOAT_EQ(out.at(0, 2, 3), in.at(0, 1, 4));
+  EXPECT_FLOAT_EQ(out.at(0, 2, 4), in.at(0, 1, 4));  // clamped at the right border
+  EXPECT_FLOAT_EQ(out.at(0, 0, 2), in.at(0, 0, 3));  // clamped at the top border
+  const util::ImageF half = ApplyImageShift(in, 0.5, 0.25);
+  EXPECT_FLOAT_EQ(half.at(0, 1, 1), 0.75f * 11.5f + 0.25f * 21.5f);
+}
+
+TEST(ImageShift, BackwardMatchesFiniteDifferences) {
+  // L = Σ g · ApplyImageShift(x); dL/dx from the adjoint versus central differences, at
+  // interior and border pixels, for shifts with and without clamping.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  util::ImageF x(2, 7, 9), g(2, 7, 9);
+  for (float& v : x.data()) v = u(rng);
+  for (float& v : g.data()) v = u(rng);
+  for (const auto& [dx, dy] : {std::pair{0.3, -0.7}, std::pair{2.5, -1.5}, std::pair{-8.2, 0.0}}) {
+    util::ImageF grad(2, 7, 9);
+    ApplyImageShiftBackward(g, dx, dy, &grad);
+    auto loss = [&](const util::ImageF& image) {
+      const util::ImageF out = ApplyImageShift(image, dx, dy);
+      double sum = 0;
+      for (std::size_t i = 0; i < out.data().size(); ++i)
+        sum += double(g.data()[i]) * out.data()[i];
+      return sum;
+    };
+    for (std::size_t k = 0; k < x.data().size(); k += 5) {
+      util::ImageF plus = x, minus = x;
+      const float eps = 1e-2f;
+      plus.data()[k] += eps;
+      minus.data()[k] -= eps;
+      const double numeric = (loss(plus) - loss(minus)) / (2 * eps);
+      EXPECT_NEAR(grad.data()[k], numeric, 1e-4) << "shift " << dx << "," << dy << " index " << k;
+    }
+  }
+}
+
+TEST(ImageShift, DisRecoversASubPixelShiftOfARealImage) {
+  EOGS_REQUIRE_JAX068();
+  for (const auto& [dx, dy] : {std::pair{2.5, -1.5}, std::pair{-0.3, 0.7}}) {
+    const ShiftedPair p = MakePair(dx, dy);
+    const ImageShift s = EstimateImageShift(p.observation, p.render, ShiftOptions{});
+    EXPECT_TRUE(s.accepted);
+    EXPECT_NEAR(s.dx_px, dx, 0.1);
+    EXPECT_NEAR(s.dy_px, dy, 0.1);
+    EXPECT_NEAR(s.magnitude_px, 0.5 * (std::abs(dx) + std::abs(dy)), 0.1);
+    EXPECT_GT(s.num_pixels, 250 * 250);
+    // The mean reduction agrees on a pure translation.
+    ShiftOptions mean;
+    mean.reduction = ShiftReduction::kMean;
+    const ImageShift m = EstimateImageShift(p.observation, p.render, mean);
+    EXPECT_NEAR(m.dx_px, dx, 0.1);
+    EXPECT_NEAR(m.dy_px, dy, 0.1);
+  }
+}
+
+TEST(ImageShift, PhaseCorrelationRecoversASubPixelShiftOfARealImage) {
+  EOGS_REQUIRE_JAX068();
+  const ShiftedPair p = MakePair(2.5, -1.5);
+  ShiftOptions o;
+  o.estimator = ShiftEstimator::kPhaseCorrelate;
+  const ImageShift s = EstimateImageShift(p.observation, p.render, o);
+  EXPECT_TRUE(s.accepted);
+  EXPECT_NEAR(s.dx_px, 2.5, 0.1);
+  EXPECT_NEAR(s.dy_px, -1.5, 0.1);
+  EXPECT_GT(s.response, 0.1);
+}
+
+TEST(ImageShift, ShiftsAboveTheGateAreRejected) {
+  EOGS_REQUIRE_JAX068();
+  // (|7| + |4|)/2 = 5.5 px >= 5: measured, but not accepted.
+  const ShiftedPair p = MakePair(7.0, 4.0);
+  for (ShiftEstimator e : {ShiftEstimator::kDis, ShiftEstimator::kPhaseCorrelate}) {
+    ShiftOptions o;
+    o.estimator = e;
+    const ImageShift s = EstimateImageShift(p.observation, p.render, o);
+    EXPECT_FALSE(s.accepted);
+    EXPECT_NEAR(s.dx_px, 7.0, 0.25);
+    EXPECT_NEAR(s.dy_px, 4.0, 0.25);
+  }
+}
+
+TEST(ImageShift, WeightsMaskPixelsOut) {
+  EOGS_REQUIRE_JAX068();
+  // The right half of the render is replaced by unrelated content (another part of the image)
+  // and masked out: the weighted estimate still recovers the shift.
+  ShiftedPair p = MakePair(1.25, 0.5);
+  const util::ImageF other = JaxWindow(420, 60, 320);
+  util::ImageF weights(1, 320, 320, 1.0f);
+  for (int y = 0; y < 320; ++y)
+    for (int x = 160; x < 320; ++x) {
+      weights.at(0, y, x) = 0.0f;
+      for (int c = 0; c < 3; ++c) p.render.at(c, y, x) = other.at(c, y, x);
+    }
+  const ImageShift s = EstimateImageShift(p.observation, p.render, ShiftOptions{}, &weights);
+  EXPECT_TRUE(s.accepted);
+  EXPECT_NEAR(s.dx_px, 1.25, 0.1);
+  EXPECT_NEAR(s.dy_px, 0.5, 0.1);
+  EXPECT_LT(s.num_pixels, 320 * 170);
+}
+
+TEST(ImageShift, ConstantImagesAreNotAccepted) {
+  const util::ImageF flat(1, 64, 64, 0.5f);
+  const ImageShift s = EstimateImageShift(flat, flat, ShiftOptions{});
+  EXPECT_FALSE(s.accepted);
+  EXPECT_EQ(s.num_pixels, 0);
+}
+
+TEST(ImageShift, NamesMapToEnums) {
+  EXPECT_EQ(ShiftEstimatorFromName("dis"), ShiftEstimator::kDis);
+  EXPECT_EQ(ShiftEstimatorFromName("phase_correlate"), ShiftEstimator::kPhaseCorrelate);
+  EXPECT_FALSE(ShiftEstimatorFromName("raft"));
+  EXPECT_EQ(DisPresetFromName("medium"), DisPreset::kMedium);
+  EXPECT_EQ(DisPresetFromName("ultrafast"), DisPreset::kUltrafast);
+  EXPECT_FALSE(DisPresetFromName("slow"));
+  EXPECT_EQ(ShiftReductionFromName("mean"), ShiftReduction::kMean);
+  EXPECT_FALSE(ShiftReductionFromName("mode"));
+}
+
+}  // namespace
+}  // namespace eogs::flow

@@ -50,7 +50,7 @@ endif()
 
 eogs_add_test(MODULE flow
   SRCS unit/flow/image_shift_test.cc
-  LIBS eogs_flow eogs_io)
+  LIBS eogs_flow eogs_io GDAL::GDAL)
 
 eogs_add_test(MODULE train
   SRCS

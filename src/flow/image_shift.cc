@@ -51,7 +51,14 @@ cv::Mat ToEightBit(const std::vector<float>& gray, int h, int w, float low, floa
 
 // Weighted median (the smallest value whose cumulative weight reaches half the total) or
 // weighted mean of `values`.
-double Reduce(std::vector<std::pair<float, float>> values, ShiftReduction reduction) {
+double Reduce(std::vector<std::pair<float, float>> values,
+              ShiftReduction reduction,
+              bool unit_weights) {
+  if (unit_weights && reduction == ShiftReduction::kMedian) {  // O(n) selection, no sort
+    const auto k = static_cast<std::ptrdiff_t>((values.size() - 1) / 2);
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    return values[static_cast<std::size_t>(k)].first;
+  }
   double total = 0;
   for (const auto& [v, wt] : values) total += wt;
   if (reduction == ShiftReduction::kMean) {
@@ -114,8 +121,8 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
   }
   if (fx.empty()) return shift;
   shift.num_pixels = static_cast<std::int64_t>(fx.size());
-  shift.dx_px = Reduce(fx, options.reduction);
-  shift.dy_px = Reduce(fy, options.reduction);
+  shift.dx_px = Reduce(fx, options.reduction, weights == nullptr);
+  shift.dy_px = Reduce(fy, options.reduction, weights == nullptr);
   std::vector<float> deviation(fx.size());
   for (std::size_t i = 0; i < fx.size(); ++i)
     deviation[i] = static_cast<float>(std::abs(fx[i].first - shift.dx_px) +
@@ -125,21 +132,24 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
   return shift;
 }
 
+cv::Mat ToMat(const std::vector<float>& gray, int h, int w) {
+  cv::Mat m(h, w, CV_64FC1);
+  for (int y = 0; y < h; ++y) {
+    auto* row = m.ptr<double>(y);
+    for (int x = 0; x < w; ++x) {
+      const float g = gray[static_cast<std::size_t>(y) * w + x];
+      row[x] = std::isfinite(g) ? g : 0.0;
+    }
+  }
+  return m;
+}
+
 ImageShift EstimateByPhaseCorrelation(const std::vector<float>& obs,
                                       const std::vector<float>& ren,
                                       int h,
                                       int w) {
   ImageShift shift;
-  cv::Mat a(h, w, CV_64FC1), b(h, w, CV_64FC1);
-  for (int y = 0; y < h; ++y) {
-    auto* ra = a.ptr<double>(y);
-    auto* rb = b.ptr<double>(y);
-    for (int x = 0; x < w; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      ra[x] = std::isfinite(obs[i]) ? obs[i] : 0.0;
-      rb[x] = std::isfinite(ren[i]) ? ren[i] : 0.0;
-    }
-  }
+  const cv::Mat a = ToMat(obs, h, w), b = ToMat(ren, h, w);
   cv::Mat window;
   cv::createHanningWindow(window, a.size(), CV_64F);
   // phaseCorrelate(a, b) is the translation t with b(p) ≈ a(p − t); obs(p) ≈ ren(p + Δ̄) means

@@ -4,6 +4,7 @@
 
 #include "io/raster_io.h"
 
+#include <gdal.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +18,7 @@ namespace {
 util::ImageF JaxWindow(int x0, int y0, int size) {
   const auto dir = test::Jax068Dir();
   if (dir.empty()) return {};
+  GDALAllRegister();
   const io::GeoRaster r = io::ReadGeoRaster((dir / "images" / "JAX_068_001_RGB.tif").string());
   util::ImageF out(r.bands(), size, size);
   for (int c = 0; c < r.bands(); ++c)
@@ -25,9 +27,10 @@ util::ImageF JaxWindow(int x0, int y0, int size) {
   return out;
 }
 
-// The window and a "render" of it whose content is displaced by −shift, i.e. window(p) =
-// render(p + shift): render = ApplyImageShift(window, −shift) on a larger window, cropped, so
-// that no border padding enters the cropped part.
+// A pair of windows that differ by a pure translation: observation(p) = big(p + shift/2) and
+// render(p) = big(p − shift/2), so observation(p) = render(p + shift). Both are bilinear
+// resamplings of the real image with mirror-image kernels (same blur), and the crop keeps the
+// border padding out.
 struct ShiftedPair {
   util::ImageF observation, render;
 };
@@ -36,13 +39,14 @@ ShiftedPair MakePair(double dx, double dy, int size = 320) {
   const int margin = 16;
   const util::ImageF big = JaxWindow(200 - margin, 240 - margin, size + 2 * margin);
   if (big.empty()) return {};
-  const util::ImageF moved = ApplyImageShift(big, -dx, -dy);
+  const util::ImageF obs = ApplyImageShift(big, 0.5 * dx, 0.5 * dy);
+  const util::ImageF ren = ApplyImageShift(big, -0.5 * dx, -0.5 * dy);
   ShiftedPair pair{util::ImageF(3, size, size), util::ImageF(3, size, size)};
   for (int c = 0; c < 3; ++c)
     for (int y = 0; y < size; ++y)
       for (int x = 0; x < size; ++x) {
-        pair.observation.at(c, y, x) = big.at(c, y + margin, x + margin);
-        pair.render.at(c, y, x) = moved.at(c, y + margin, x + margin);
+        pair.observation.at(c, y, x) = obs.at(c, y + margin, x + margin);
+        pair.render.at(c, y, x) = ren.at(c, y + margin, x + margin);
       }
   return pair;
 }

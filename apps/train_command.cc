@@ -1,6 +1,7 @@
 // `eogs train scene.json -o run/`: trains the EOGS Gaussian model of a scene manifest and
 // writes model.ply, cameras.json, train_log.jsonl and train_report.json into the run folder.
-// Option precedence: built-in defaults (= --preset eogs) < --config < --set < explicit flags.
+// Option precedence: --preset (eogs = the built-in defaults, or eogspp) < --config < --set <
+// explicit flags. The effective options are printed before training (unless --quiet).
 #include "command.h"
 #include "commands.h"
 #include "progress_printer.h"
@@ -33,8 +34,12 @@ class TrainCommand : public Command {
         ->required()
         ->check(CLI::ExistingFile);
     app.add_option("-o,--output", run_dir_, "Run folder (created if missing)")->required();
-    app.add_option("--preset", preset_, "Option preset: eogs (EOGS baseline, 5000 iterations)")
-        ->check(CLI::IsMember({"eogs"}));
+    app.add_option("--preset",
+                   preset_,
+                   "Option preset: eogs (EOGS baseline, 5000 iterations) or eogspp (EOGS++: "
+                   "3pan, opacity reset, early stopping, flow correction, at most 40000 "
+                   "iterations)")
+        ->check(CLI::IsMember(train::PresetNames()));
     app.add_option("--config", config_, "Config JSON (schemas/train_config.schema.json)")
         ->check(CLI::ExistingFile);
     app.add_option("--set", sets_, "Override one option: --set train.iterations=500 (repeatable)");
@@ -50,7 +55,7 @@ class TrainCommand : public Command {
   }
 
   int Run(const GlobalOptions& global) override {
-    train::TrainOptions options;  // --preset eogs: the defaults
+    train::TrainOptions options = train::PresetOptions(preset_);
     if (!config_.empty()) options = train::ReadTrainConfig(config_, options);
     for (const std::string& s : sets_) train::ApplyTrainOverride(s, &options);
     if (mode_) options.mode = *mode_;
@@ -59,6 +64,10 @@ class TrainCommand : public Command {
     if (threads_) options.threads = *threads_;
     if (checkpoint_every_) options.checkpoint_every = *checkpoint_every_;
     options.Check(config_.empty() ? "command line" : config_);
+    if (!global.quiet)
+      std::printf("effective options (preset %s): %s\n",
+                  preset_.c_str(),
+                  train::TrainOptionsJson(options).c_str());
 
     // Keep freed memory in the heap: every iteration allocates and frees renders, gradient
     // images and per-Gaussian buffers of many MB, and glibc would otherwise return them to the
@@ -78,7 +87,7 @@ class TrainCommand : public Command {
     if (!global.quiet) {
       std::printf(
           "trained %d iterations (%d this run) in %.1f s; %llu -> %llu Gaussians; final "
-          "photometric loss %.4f; peak memory %.2f GB\nrun folder: %s\n",
+          "photometric loss %.4f; peak memory %.2f GB\nstopped: %s\nrun folder: %s\n",
           r.iterations,
           r.iterations - r.start_iteration,
           r.wall_time_s,
@@ -86,6 +95,7 @@ class TrainCommand : public Command {
           static_cast<unsigned long long>(r.num_final),
           r.final_losses.photometric,
           r.peak_rss_bytes / 1e9,
+          r.stop_reason.c_str(),
           run_dir_.c_str());
     }
     return 0;

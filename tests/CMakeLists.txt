@@ -56,6 +56,9 @@ eogs_add_test(MODULE train
   SRCS
     unit/train/adam_test.cc
     unit/train/appearance_test.cc
+    unit/train/early_stopping_test.cc
+    unit/train/eogspp_training_test.cc
+    unit/train/flow_pointing_test.cc
     unit/train/initialization_test.cc
     unit/train/jax_manifest.cc
     unit/train/jax_training_test.cc

@@ -3,6 +3,7 @@ eogs_add_module(NAME train
     adam.cc
     appearance.cc
     checkpoint.cc
+    early_stopping.cc
     initialization.cc
     losses.cc
     rng.cc
@@ -12,5 +13,5 @@ eogs_add_module(NAME train
     training_scene.cc
     training_targets.cc
     view_consistency.cc
-  PUBLIC eogs_splat eogs_camera eogs_io eogs_util
+  PUBLIC eogs_flow eogs_splat eogs_camera eogs_io eogs_util
   PRIVATE nlohmann_json::nlohmann_json)

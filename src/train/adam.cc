@@ -3,6 +3,7 @@
 #include "util/check.h"
 #include "util/parallel.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace eogs::train {
@@ -47,6 +48,12 @@ template <typename T>
 void AdamState<T>::Compact(const std::vector<std::uint8_t>& keep, int stride) {
   CompactRows(keep, stride, &m_);
   CompactRows(keep, stride, &v_);
+}
+
+template <typename T>
+void AdamState<T>::ZeroMoments() {
+  std::fill(m_.begin(), m_.end(), T(0));
+  std::fill(v_.begin(), v_.end(), T(0));
 }
 
 template <typename T>

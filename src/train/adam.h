@@ -26,6 +26,10 @@ class AdamState {
   // One step on `params` with gradient `grads` (same size as the state).
   void Step(const AdamHyper& hyper, const std::vector<T>& grads, std::vector<T>* params);
 
+  // Sets both moments to zero, keeping the step count (torch's reset of exp_avg and
+  // exp_avg_sq in the 3DGS opacity reset, METHOD §5.4).
+  void ZeroMoments();
+
   // Keeps row r (each row `stride` values) where keep[r] != 0, in order.
   void Compact(const std::vector<std::uint8_t>& keep, int stride);
 

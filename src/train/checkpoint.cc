@@ -5,8 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace eogs::train {
@@ -66,6 +68,63 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+// The EOGS++ state (early stopping, flow shifts, learn-wv offsets and their Adam states) as
+// JSON; doubles round-trip exactly through nlohmann's shortest representation.
+Json ExtraStateJson(const TrainState& state) {
+  const EarlyStoppingState& e = state.early_stopping;
+  Json early{{"sum", e.sum},
+             {"count", e.count},
+             {"best", std::isfinite(e.best) ? Json(e.best) : Json(nullptr)},  // null = +inf
+             {"best_iteration", e.best_iteration},
+             {"checks_without_best", e.checks_without_best}};
+  Json shifts = Json::array(), offsets = Json::array(), adams = Json::array();
+  for (const ViewFlowShift& f : state.flow_shifts)
+    shifts.push_back({{"dx_px", f.dx_px},
+                      {"dy_px", f.dy_px},
+                      {"accepted", f.accepted},
+                      {"iteration", f.iteration}});
+  for (const auto& o : state.camera_offsets) offsets.push_back(o);
+  for (const AdamState<double>& a : state.camera_offset_adam)
+    adams.push_back({{"m", a.first_moment()}, {"v", a.second_moment()}, {"step", a.step()}});
+  return Json{{"early_stopping", early},
+              {"flow_shifts", shifts},
+              {"camera_offsets", offsets},
+              {"camera_offset_adam", adams}};
+}
+
+// Reads ExtraStateJson into *s (num_views entries each); throws InputError naming the file.
+void ReadExtraState(const Json& j, std::size_t num_views, const std::string& path, TrainState* s) {
+  try {
+    const Json& e = j.at("early_stopping");
+    s->early_stopping.sum = e.at("sum").get<double>();
+    s->early_stopping.count = e.at("count").get<std::int64_t>();
+    s->early_stopping.best = e.at("best").is_null() ? std::numeric_limits<double>::infinity()
+                                                    : e.at("best").get<double>();
+    s->early_stopping.best_iteration = e.at("best_iteration").get<int>();
+    s->early_stopping.checks_without_best = e.at("checks_without_best").get<int>();
+    for (const Json& f : j.at("flow_shifts"))
+      s->flow_shifts.push_back(ViewFlowShift{f.at("dx_px").get<double>(),
+                                             f.at("dy_px").get<double>(),
+                                             f.at("accepted").get<bool>(),
+                                             f.at("iteration").get<int>()});
+    for (const Json& o : j.at("camera_offsets"))
+      s->camera_offsets.push_back(o.get<std::array<double, 2>>());
+    for (const Json& a : j.at("camera_offset_adam")) {
+      AdamState<double> adam;
+      adam.Restore(a.at("m").get<std::vector<double>>(),
+                   a.at("v").get<std::vector<double>>(),
+                   a.at("step").get<std::int64_t>());
+      s->camera_offset_adam.push_back(std::move(adam));
+    }
+  } catch (const Json::exception& e) {
+    throw InputError("train: malformed checkpoint state (" + std::string(e.what()) + ") [" + path +
+                     "]");
+  }
+  if (s->flow_shifts.size() != num_views || s->camera_offsets.size() != num_views ||
+      s->camera_offset_adam.size() != num_views)
+    throw InputError("train: checkpoint state is not one entry per view [" + path + "]");
+}
+
 }  // namespace
 
 void SaveCheckpoint(const TrainState& state,
@@ -82,7 +141,8 @@ void SaveCheckpoint(const TrainState& state,
               {"spatial_lr_scale", state.spatial_lr_scale},
               {"rng", state.rng.SaveState()},
               {"view_stack", state.view_stack},
-              {"view_names", names}};
+              {"view_names", names},
+              {"eogspp_state", ExtraStateJson(state)}};
   const std::string header_text = header.dump();
   std::string out(kMagic, sizeof(kMagic));
   Put(&out, kVersion);
@@ -146,6 +206,13 @@ TrainOptions LoadCheckpoint(const std::string& path,
   s.spatial_lr_scale = header["spatial_lr_scale"].get<double>();
   s.rng.LoadState(header["rng"].get<std::string>());
   s.view_stack = header["view_stack"].get<std::vector<int>>();
+  if (header.contains("eogspp_state")) {
+    ReadExtraState(header["eogspp_state"], scene.views.size(), path, &s);
+  } else {  // written before the EOGS++ state existed: nothing of it has started
+    s.flow_shifts.resize(scene.views.size());
+    s.camera_offsets.assign(scene.views.size(), {0.0, 0.0});
+    s.camera_offset_adam.assign(scene.views.size(), AdamState<double>(2));
+  }
   splat::GaussianModel& m = s.model;
   m.feature_dim = header["feature_dim"].get<int>();
   for (auto* v : {&m.means, &m.features, &m.opacity_logits, &m.log_scales, &m.quats})

@@ -1,9 +1,10 @@
 // Binary checkpoint of a training run (`--checkpoint-every`, `--resume`): the Gaussian model,
 // the Adam states of every parameter group, the per-view appearances and their Adam states, the
-// random-number state, the epoch's remaining views and the iteration. Resuming from it gives
-// the same bytes as an uninterrupted run with the same seed and thread count.
-// Layout: "EOGSCKPT", u32 version, u64 length + JSON header (options, iteration, view names,
-// counts, RNG state), then length-prefixed little-endian arrays in a fixed order.
+// random-number state, the epoch's remaining views, the iteration and the EOGS++ state (early
+// stopping counters, last flow shifts, learn-wv offsets and their Adam states). Resuming from it
+// gives the same bytes as an uninterrupted run with the same seed and thread count. Layout:
+// "EOGSCKPT", u32 version, u64 length + JSON header (options, iteration, view names, counts, RNG
+// state), then length-prefixed little-endian arrays in a fixed order.
 #pragma once
 
 #include "train/train_options.h"

@@ -1,5 +1,7 @@
 #include "train/train_options.h"
 
+#include "flow/image_shift.h"
+
 #include "util/error.h"
 
 #include <nlohmann/json.hpp>
@@ -13,7 +15,8 @@ namespace eogs::train {
 namespace {
 
 using Json = nlohmann::json;
-using FieldPtr = std::variant<int TrainOptions::*,
+using FieldPtr = std::variant<bool TrainOptions::*,
+                              int TrainOptions::*,
                               std::uint64_t TrainOptions::*,
                               double TrainOptions::*,
                               std::string TrainOptions::*>;
@@ -67,6 +70,17 @@ const std::vector<Field>& Fields() {
       {"consistency_start_iteration", &TrainOptions::consistency_start_iteration},
       {"perturbation_extent", &TrainOptions::perturbation_extent},
       {"consistency_tolerance_m", &TrainOptions::consistency_tolerance_m},
+      {"opacity_reset_interval", &TrainOptions::opacity_reset_interval},
+      {"opacity_reset_value", &TrainOptions::opacity_reset_value},
+      {"early_stop_patience", &TrainOptions::early_stop_patience},
+      {"early_stop_check_every", &TrainOptions::early_stop_check_every},
+      {"flow_estimator", &TrainOptions::flow_estimator},
+      {"flow_dis_preset", &TrainOptions::flow_dis_preset},
+      {"flow_reduction", &TrainOptions::flow_reduction},
+      {"flow_max_shift_px", &TrainOptions::flow_max_shift_px},
+      {"flow_start_iteration", &TrainOptions::flow_start_iteration},
+      {"learn_wv", &TrainOptions::learn_wv},
+      {"learn_wv_start_iteration", &TrainOptions::learn_wv_start_iteration},
   };
   return fields;
 }
@@ -99,6 +113,11 @@ void SetField(const Field& field,
             throw ConfigError("config: '" + key + "' must be a string, got " + value.dump() +
                               Suffix(source));
           options->*ptr = value.get<std::string>();
+        } else if constexpr (std::is_same_v<V, bool>) {
+          if (!value.is_boolean())
+            throw ConfigError("config: '" + key + "' must be true or false, got " + value.dump() +
+                              Suffix(source));
+          options->*ptr = value.get<bool>();
         } else if constexpr (std::is_same_v<V, double>) {
           if (!value.is_number())
             throw ConfigError("config: '" + key + "' must be a number, got " + value.dump() +
@@ -206,6 +225,52 @@ void TrainOptions::Check(const std::string& source) const {
   Require(perturbation_extent >= 0, "perturbation_extent", ">= 0", perturbation_extent, s);
   Require(
       consistency_tolerance_m > 0, "consistency_tolerance_m", "> 0", consistency_tolerance_m, s);
+  Require(opacity_reset_interval >= 0, "opacity_reset_interval", ">= 0", opacity_reset_interval, s);
+  Require(opacity_reset_value > 0 && opacity_reset_value < 1,
+          "opacity_reset_value",
+          "in (0, 1)",
+          opacity_reset_value,
+          s);
+  Require(early_stop_patience >= 0, "early_stop_patience", ">= 0", early_stop_patience, s);
+  Require(early_stop_check_every >= 1, "early_stop_check_every", ">= 1", early_stop_check_every, s);
+  Require(flow_estimator == "none" || flow::ShiftEstimatorFromName(flow_estimator).has_value(),
+          "flow_estimator",
+          "one of none, dis, phase_correlate",
+          "'" + flow_estimator + "'",
+          s);
+  Require(flow::DisPresetFromName(flow_dis_preset).has_value(),
+          "flow_dis_preset",
+          "one of ultrafast, fast, medium",
+          "'" + flow_dis_preset + "'",
+          s);
+  Require(flow::ShiftReductionFromName(flow_reduction).has_value(),
+          "flow_reduction",
+          "one of median, mean",
+          "'" + flow_reduction + "'",
+          s);
+  Require(flow_max_shift_px > 0, "flow_max_shift_px", "> 0", flow_max_shift_px, s);
+  Require(flow_start_iteration >= 0, "flow_start_iteration", ">= 0", flow_start_iteration, s);
+  Require(learn_wv_start_iteration >= 0,
+          "learn_wv_start_iteration",
+          ">= 0",
+          learn_wv_start_iteration,
+          s);
+}
+
+std::vector<std::string> PresetNames() { return {"eogs", "eogspp"}; }
+
+TrainOptions PresetOptions(const std::string& name) {
+  TrainOptions o;
+  if (name == "eogs") return o;
+  if (name != "eogspp")
+    throw ConfigError("--preset: unknown preset '" + name + "'; expected one of eogs, eogspp");
+  o.iterations = 40000;
+  o.mode = "3pan";
+  o.opacity_reset_interval = 3000;
+  o.early_stop_patience = 600;
+  o.early_stop_check_every = 10;
+  o.flow_estimator = "dis";
+  return o;
 }
 
 TrainOptions ReadTrainConfig(const std::string& path, const TrainOptions& base) {
@@ -262,7 +327,7 @@ void ApplyTrainOverride(const std::string& assignment, TrainOptions* options) {
     try {
       value = Json::parse(text);
     } catch (const Json::exception&) {
-      throw ConfigError("--set: '" + key + "' must be a number, got '" + text + "'");
+      throw ConfigError("--set: '" + key + "' must be a number or true/false, got '" + text + "'");
     }
   }
   SetField(*field, value, "--set", options);

@@ -1,6 +1,7 @@
-// Options of `eogs train` (METHOD §2–5). Defaults are the EOGS preset of the reference
+// Options of `eogs train` (METHOD §2–6). Defaults are the EOGS preset of the reference
 // (`baseogs`: 5000 iterations, no opacity reset, no early stopping, no optical flow), and live
 // only here; schemas/train_config.schema.json repeats them and a test keeps the two equal.
+// PresetOptions("eogspp") is the EOGS++ preset (METHOD §5.2 `eogsplus`).
 // Iterations are 1-based as in the reference: a term "starting at s" is active when
 // iteration > s.
 #pragma once
@@ -71,12 +72,49 @@ struct TrainOptions {
   double perturbation_extent = 0.01;       // δ = clip(N(0, 1), −1, 1) × extent, per metre
   double consistency_tolerance_m = 0.30;   // mask |a − a_s| < tolerance
 
+  // ---- opacity reset (METHOD §5.4) ----
+  // At iterations that are multiples of this (never the last one), after the optimiser step
+  // and pruning: α ← min(α, opacity_reset_value) and the opacity group's Adam moments are
+  // zeroed. 0 = never (EOGS); 3000 in EOGS++.
+  int opacity_reset_interval = 0;
+  double opacity_reset_value = 0.01;  // (0, 1); the code's 0.01, the paper's text says 0.05
+
+  // ---- early stopping (METHOD §5.5) ----
+  // Every early_stop_check_every iterations, the mean photometric loss since the previous check
+  // is compared with the best so far; training stops after early_stop_patience checks without
+  // a strict improvement (the final, not the best, parameters are kept). 0 = off (EOGS); 600
+  // checks (6000 iterations) in EOGS++.
+  int early_stop_patience = 0;
+  int early_stop_check_every = 10;  // >= 1
+
+  // ---- optical-flow pointing correction (METHOD §6, estimator of the deviation table) ----
+  std::string flow_estimator = "none";     // "none" (EOGS), "dis" (EOGS++), "phase_correlate"
+  std::string flow_dis_preset = "medium";  // "ultrafast", "fast", "medium"
+  std::string flow_reduction = "median";   // "median" or "mean" of the DIS flow field
+  double flow_max_shift_px = 5.0;          // applied when (|dx| + |dy|)/2 < this, > 0
+  int flow_start_iteration = 1500;         // active when iteration > this
+
+  // ---- learn-wv (METHOD §6.8) ----
+  // A learnable offset (b_u, b_v) per training view, added to its affine camera; trained with
+  // Adam (lr_camera, camera_adam_eps) when iteration > learn_wv_start_iteration. The sun and
+  // perturbed cameras are built from the shifted camera (the reference uses the unshifted one).
+  bool learn_wv = false;
+  int learn_wv_start_iteration = 1500;
+
   // Throws ConfigError "config: 'train.<field>' must be ..., got <value> [<source>]".
   void Check(const std::string& source = "") const;
 
   // Feature channels d of the mode (3 for rgb and 3pan, 1 for pan1).
   int FeatureDim() const { return mode == "pan1" ? 1 : 3; }
 };
+
+// Names of the presets, for --preset: "eogs" (TrainOptions{}) and "eogspp".
+std::vector<std::string> PresetNames();
+
+// The options of a preset: "eogs" = TrainOptions{}; "eogspp" = EOGS++ (METHOD §5.2 `eogsplus`):
+// 40 000 iterations at most, mode 3pan, opacity reset every 3000 iterations, early stopping
+// with patience 600 checks, DIS flow pointing correction. Throws ConfigError for another name.
+TrainOptions PresetOptions(const std::string& name);
 
 // Options from a config JSON {"schema_version": "1.0", "train": {...}} applied over `base`.
 // Strict: an unknown key or a wrong type throws ConfigError naming the key and the file; the

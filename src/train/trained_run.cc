@@ -191,6 +191,13 @@ void WriteTrainedRun(const TrainingScene& scene,
   for (std::size_t v = 0; v < scene.views.size(); ++v) {
     Json j = AppearanceJson(state.appearances[v]);
     j["name"] = scene.views[v].name;
+    const ViewFlowShift& f = state.flow_shifts[v];
+    if (f.iteration > 0) {
+      j["flow_shift_px"] = {f.dx_px, f.dy_px};
+      j["flow_shift_accepted"] = f.accepted;
+      j["flow_shift_iteration"] = f.iteration;
+    }
+    if (options.learn_wv) j["camera_offset_uv"] = state.camera_offsets[v];
     cameras["views"].push_back(j);
   }
   cameras["test_average"] = AppearanceJson(AverageAppearance(state.appearances));
@@ -236,6 +243,14 @@ void WriteTrainedRun(const TrainingScene& scene,
   out["num_gaussians_final"] = report.num_final;
   out["photometric_first_10pct"] = report.photometric_first;
   out["photometric_last_10pct"] = report.photometric_last;
+  Json& stop = out["stop"];
+  stop["early_stopped"] = report.early_stopped;
+  stop["iteration"] = report.iterations;
+  stop["reason"] = report.stop_reason;
+  if (options.early_stop_patience > 0) {
+    stop["best_check_iteration"] = report.best_check_iteration;
+    stop["best_check_photometric"] = report.best_check_photometric;
+  }
   Json& fl = out["final_losses"];
   fl["total"] = f.total;
   fl["photometric"] = f.photometric;
@@ -287,6 +302,24 @@ TrainedRun LoadTrainedRun(const std::string& run_dir) {
   for (const Json& v : Field(cameras, "views", cameras_path)) {
     run.view_names.push_back(Field(v, "name", cameras_path).get<std::string>());
     run.appearances.push_back(AppearanceFromJson(v, d, cameras_path));
+    ViewFlowShift shift;
+    std::array<double, 2> offset = {0.0, 0.0};
+    try {
+      if (v.contains("flow_shift_px")) {
+        const auto px = v["flow_shift_px"].get<std::array<double, 2>>();
+        shift = ViewFlowShift{px[0],
+                              px[1],
+                              Field(v, "flow_shift_accepted", cameras_path).get<bool>(),
+                              Field(v, "flow_shift_iteration", cameras_path).get<int>()};
+      }
+      if (v.contains("camera_offset_uv"))
+        offset = v["camera_offset_uv"].get<std::array<double, 2>>();
+    } catch (const Json::exception& e) {
+      throw InputError("train: malformed flow shift or camera offset (" + std::string(e.what()) +
+                       ") [" + cameras_path + "]");
+    }
+    run.flow_shifts.push_back(shift);
+    run.camera_offsets_uv.push_back(offset);
   }
   run.test_appearance =
       AppearanceFromJson(Field(cameras, "test_average", cameras_path), d, cameras_path);

@@ -8,6 +8,10 @@
 //                      pan1 mode (d = 1) f_dc_0..2 all hold the single feature
 //                      ("comment feature_dim 1").
 //   cameras.json       per training view: colour_matrix [d·d], colour_bias [d], in_shadow [d];
+//                      with the flow correction the view's last estimate "flow_shift_px"
+//                      [dx, dy] (observation(p) ≈ render(p + Δ̄), flow/image_shift.h),
+//                      "flow_shift_accepted", "flow_shift_iteration"; with learn-wv
+//                      "camera_offset_uv" [b_u, b_v] (normalised, added to the camera's b);
 //                      plus "test_average", the mean used for any other view (METHOD §2.4)
 //   train_report.json  options, scene, scaling, timings, losses (trainer.h)
 #pragma once
@@ -23,6 +27,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +64,8 @@ struct TrainedRun {
   std::vector<std::string> view_names;      // training views, in training order
   std::vector<ViewAppearance> appearances;  // learned, one per training view
   ViewAppearance test_appearance;           // mean of the training appearances
+  std::vector<ViewFlowShift> flow_shifts;   // per training view; iteration 0 = none estimated
+  std::vector<std::array<double, 2>> camera_offsets_uv;  // per training view; learn-wv, else 0
 
   // The view's own appearance for a training view, test_appearance otherwise.
   const ViewAppearance& AppearanceFor(const std::string& view_name) const;

@@ -1,5 +1,7 @@
 #include "train/trainer.h"
 
+#include "flow/image_shift.h"
+
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
 #include "train/initialization.h"
@@ -15,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -144,6 +147,36 @@ Json LossJson(const LossTerms& t) {
               {"consistency_pixels", t.consistency_pixels}};
 }
 
+// α ← min(α, value) for every Gaussian and zeroed Adam moments of the opacity group
+// (METHOD §5.4).
+void ResetOpacity(double value, TrainState* state) {
+  const auto logit = static_cast<float>(std::log(value / (1.0 - value)));
+  for (float& o : state->model.opacity_logits) o = std::min(o, logit);
+  state->gaussian_adam[kOpacity].ZeroMoments();
+}
+
+flow::ShiftOptions FlowOptions(const TrainOptions& o) {
+  flow::ShiftOptions f;
+  f.estimator = *flow::ShiftEstimatorFromName(o.flow_estimator);
+  f.dis_preset = *flow::DisPresetFromName(o.flow_dis_preset);
+  f.reduction = *flow::ShiftReductionFromName(o.flow_reduction);
+  f.max_shift_px = o.flow_max_shift_px;
+  return f;
+}
+
+std::string StopReason(const TrainOptions& o, const TrainReport& r) {
+  std::ostringstream out;
+  if (r.early_stopped) {
+    out << "early stopping: the mean photometric loss of " << o.early_stop_check_every
+        << " iterations did not improve on its best (" << r.best_check_photometric
+        << " at iteration " << r.best_check_iteration << ") for " << o.early_stop_patience
+        << " checks (" << o.early_stop_patience * o.early_stop_check_every << " iterations)";
+  } else {
+    out << "reached train.iterations (" << o.iterations << ")";
+  }
+  return out.str();
+}
+
 // Keeps the log lines of iterations <= last_iteration (a resumed run continues the log).
 void TruncateLog(const std::string& path, int last_iteration) {
   std::ifstream in(path);
@@ -170,6 +203,7 @@ std::map<std::string, double> PhaseTimes::AsMap() const {
           {"perturbed_forward", perturbed_forward},
           {"perturbed_backward", perturbed_backward},
           {"losses", losses},
+          {"flow", flow},
           {"optimizer", optimizer}};
 }
 
@@ -196,6 +230,9 @@ TrainState InitialTrainState(const TrainingScene& scene, const TrainOptions& opt
     state.appearances.push_back(ViewAppearance::Identity(d, options.in_shadow_init));
     state.colour_adam.emplace_back(static_cast<std::size_t>(d * d + d));
     state.in_shadow_adam.emplace_back(static_cast<std::size_t>(d));
+    state.flow_shifts.emplace_back();
+    state.camera_offsets.push_back({0.0, 0.0});
+    state.camera_offset_adam.emplace_back(2);
   }
   return state;
 }
@@ -225,10 +262,16 @@ TrainReport RunIterations(const TrainingScene& scene,
   if (!log) throw IoError("train: cannot write '" + log_path + "'");
 
   splat::RenderState main_state, sun_state, perturbed_state;
+  const bool flow_on = options.flow_estimator != "none";
+  const flow::ShiftOptions flow_options = flow_on ? FlowOptions(options) : flow::ShiftOptions{};
+  const bool early_stopping_on = options.early_stop_patience > 0;
+  EarlyStopping early_stopping(std::max(1, options.early_stop_patience), state->early_stopping);
+  const AdamHyper offset_hyper = camera_hyper;
   const int total = options.iterations - state->iteration;
   const int tail = std::max(1, total / 10);
-  double first_sum = 0, last_sum = 0;
-  int first_count = 0, last_count = 0;
+  double first_sum = 0;
+  int first_count = 0;
+  std::deque<double> recent_photometric;  // the last `tail` iterations (early stop included)
 
   for (int it = state->iteration + 1; it <= options.iterations; ++it) {
     PhaseTimes t;
@@ -236,6 +279,18 @@ TrainReport RunIterations(const TrainingScene& scene,
     const int v = PopView(state, num_views);
     const TrainingView& view = scene.views[v];
     const ViewAppearance& appearance = state->appearances[v];
+    // learn-wv: the view's camera with its offset, and the sun camera built from it
+    // (sun b = diag(1/f, 1/f, 1)·b, so the sun offset moves by offset/f).
+    camera::AffineCamera view_camera = view.camera;
+    camera::AffineCamera sun_camera = view.sun_camera;
+    const bool learn_wv = options.learn_wv && it > options.learn_wv_start_iteration;
+    if (options.learn_wv) {
+      const std::array<double, 2>& offset = state->camera_offsets[v];
+      for (int k = 0; k < 2; ++k) {
+        view_camera.b[k] += offset[k];
+        sun_camera.b[k] += offset[k] / view.shadow.enlargement;
+      }
+    }
     splat::RenderSettings settings;
     settings.background.resize(d);
     for (int c = 0; c < d; ++c) settings.background[c] = static_cast<float>(state->rng.Uniform());
@@ -252,15 +307,15 @@ TrainReport RunIterations(const TrainingScene& scene,
     // ---- forward ----
     auto t0 = Clock::now();
     const splat::RenderOutput main =
-        splat::RasterizeForward(model, view.camera, settings, &main_state);
+        splat::RasterizeForward(model, view_camera, settings, &main_state);
     t.main_forward = MsSince(t0);
     splat::RenderOutput sun;
     if (shadows) {
       t0 = Clock::now();
-      sun = splat::RasterizeForward(model, view.sun_camera, settings, &sun_state);
+      sun = splat::RasterizeForward(model, sun_camera, settings, &sun_state);
       t.sun_forward = MsSince(t0);
     }
-    const camera::AffineCamera perturbed_camera = PerturbedCamera(view.camera, delta_u, delta_v);
+    const camera::AffineCamera perturbed_camera = PerturbedCamera(view_camera, delta_u, delta_v);
     splat::RenderOutput perturbed;
     if (consistency) {
       t0 = Clock::now();
@@ -270,7 +325,7 @@ TrainReport RunIterations(const TrainingScene& scene,
 
     // ---- losses and their gradients w.r.t. the renders ----
     t0 = Clock::now();
-    const int h = view.camera.height, w = view.camera.width;
+    const int h = view_camera.height, w = view_camera.width;
     splat::RenderOutputGrads main_grads, sun_grads, perturbed_grads;
     main_grads.dL_dfeatures = util::ImageF(d, h, w);
     main_grads.dL_daltitude_m = util::ImageF(1, h, w);
@@ -282,8 +337,34 @@ TrainReport RunIterations(const TrainingScene& scene,
     util::ImageF shaded;
     ApplyAppearance(appearance, main.features, shadows ? &shadow : nullptr, &shaded);
     util::ImageF dL_dshaded(shaded.channels(), h, w);
-    const PhotometricLossValue photo = PhotometricLoss(
-        shaded, view.target, options.lambda_dssim, ssim, options.weight_photometric, &dL_dshaded);
+    // Optical-flow pointing correction (METHOD §6.4–6.5): the photometric loss sees
+    // final(p + Δ̄); Δ̄ is a constant (no gradient), the image gets the warp's adjoint.
+    bool warped = false;
+    flow::ImageShift shift;
+    util::ImageF shifted;
+    if (flow_on && it > options.flow_start_iteration) {
+      const auto tf = Clock::now();
+      shift = flow::EstimateImageShift(view.target, shaded, flow_options);
+      state->flow_shifts[v] = ViewFlowShift{shift.dx_px, shift.dy_px, shift.accepted, it};
+      if (shift.accepted) {
+        shifted = flow::ApplyImageShift(shaded, shift.dx_px, shift.dy_px);
+        warped = true;
+      }
+      t.flow += MsSince(tf);
+    }
+    util::ImageF dL_dshifted;
+    if (warped) dL_dshifted = util::ImageF(shaded.channels(), h, w);
+    const PhotometricLossValue photo = PhotometricLoss(warped ? shifted : shaded,
+                                                       view.target,
+                                                       options.lambda_dssim,
+                                                       ssim,
+                                                       options.weight_photometric,
+                                                       warped ? &dL_dshifted : &dL_dshaded);
+    if (warped) {
+      const auto tf = Clock::now();
+      flow::ApplyImageShiftBackward(dL_dshifted, shift.dx_px, shift.dy_px, &dL_dshaded);
+      t.flow += MsSince(tf);
+    }
     terms.photometric = photo.total;
     terms.l1 = photo.l1;
     terms.ssim = photo.ssim;
@@ -298,7 +379,7 @@ TrainReport RunIterations(const TrainingScene& scene,
                             shadows ? &dL_dshadow : nullptr,
                             &appearance_grads);
     if (shadows) {
-      sun_grads.dL_daltitude_m = util::ImageF(1, view.sun_camera.height, view.sun_camera.width);
+      sun_grads.dL_daltitude_m = util::ImageF(1, sun_camera.height, sun_camera.width);
       ShadowFactorBackward(main.altitude_m,
                            sun.altitude_m,
                            view.shadow,
@@ -340,29 +421,54 @@ TrainReport RunIterations(const TrainingScene& scene,
                   options.weight_shadow_entropy * terms.shadow_entropy +
                   options.weight_altitude_consistency * terms.altitude_consistency_m +
                   options.weight_colour_consistency * terms.colour_consistency;
-    t.losses = MsSince(t0);
+    t.losses = MsSince(t0) - t.flow;
     CheckFinite(terms, it, options);
+    bool stop = false;
+    if (early_stopping_on) {
+      early_stopping.Add(terms.photometric);
+      if (it % options.early_stop_check_every == 0) stop = early_stopping.Check(it);
+      state->early_stopping = early_stopping.state();
+    }
+    const bool last = stop || it == options.iterations;
 
     // ---- backward through the renders ----
     t0 = Clock::now();
-    splat::RasterizeBackward(model, view.camera, settings, main_state, main_grads, &grads, nullptr);
+    // learn-wv: dL/d(offset) = main + perturbed (b is shared) + sun / f (sun b = b / f).
+    splat::CameraGrads main_camera_grads, sun_camera_grads, perturbed_camera_grads;
+    splat::RasterizeBackward(model,
+                             view_camera,
+                             settings,
+                             main_state,
+                             main_grads,
+                             &grads,
+                             learn_wv ? &main_camera_grads : nullptr);
     t.main_backward = MsSince(t0);
     if (shadows) {
       t0 = Clock::now();
-      splat::RasterizeBackward(
-          model, view.sun_camera, settings, sun_state, sun_grads, &grads, nullptr);
+      splat::RasterizeBackward(model,
+                               sun_camera,
+                               settings,
+                               sun_state,
+                               sun_grads,
+                               &grads,
+                               learn_wv ? &sun_camera_grads : nullptr);
       t.sun_backward = MsSince(t0);
     }
     if (consistency) {
       t0 = Clock::now();
-      splat::RasterizeBackward(
-          model, perturbed_camera, settings, perturbed_state, perturbed_grads, &grads, nullptr);
+      splat::RasterizeBackward(model,
+                               perturbed_camera,
+                               settings,
+                               perturbed_state,
+                               perturbed_grads,
+                               &grads,
+                               learn_wv ? &perturbed_camera_grads : nullptr);
       t.perturbed_backward = MsSince(t0);
     }
 
     // ---- optimiser (no step on the last iteration) and pruning ----
     t0 = Clock::now();
-    if (it < options.iterations) {
+    if (!last) {
       for (int g = 0; g < kNumGroups; ++g) {
         const auto group = static_cast<GaussianGroup>(g);
         const AdamHyper hyper{GroupLr(options, group, state->spatial_lr_scale),
@@ -385,8 +491,18 @@ TrainReport RunIterations(const TrainingScene& scene,
       // γ has a gradient only when the shadow path exists (torch skips parameters without one).
       if (shadows)
         state->in_shadow_adam[v].Step(camera_hyper, appearance_grads.dL_din_shadow, &app.in_shadow);
+      if (learn_wv) {
+        const Eigen::Vector2d g = main_camera_grads.dL_db_uv + perturbed_camera_grads.dL_db_uv +
+                                  sun_camera_grads.dL_db_uv / view.shadow.enlargement;
+        std::vector<double> offset(state->camera_offsets[v].begin(),
+                                   state->camera_offsets[v].end());
+        state->camera_offset_adam[v].Step(offset_hyper, {g[0], g[1]}, &offset);
+        state->camera_offsets[v] = {offset[0], offset[1]};
+      }
     }
     Prune(options.prune_opacity_logit, state);
+    if (!last && options.opacity_reset_interval > 0 && it % options.opacity_reset_interval == 0)
+      ResetOpacity(options.opacity_reset_value, state);
     t.optimizer = MsSince(t0);
     state->iteration = it;
 
@@ -398,25 +514,28 @@ TrainReport RunIterations(const TrainingScene& scene,
     report.phase_ms.perturbed_forward += t.perturbed_forward;
     report.phase_ms.perturbed_backward += t.perturbed_backward;
     report.phase_ms.losses += t.losses;
+    report.phase_ms.flow += t.flow;
     report.phase_ms.optimizer += t.optimizer;
     const int done = it - report.start_iteration;
     if (done <= tail) {
       first_sum += terms.photometric;
       ++first_count;
     }
-    if (done > total - tail) {
-      last_sum += terms.photometric;
-      ++last_count;
-    }
+    recent_photometric.push_back(terms.photometric);
+    if (static_cast<int>(recent_photometric.size()) > tail) recent_photometric.pop_front();
     report.final_losses = terms;
     Json line{{"iteration", it},
               {"view", view.name},
               {"loss", LossJson(terms)},
               {"num_gaussians", state->model.size()},
               {"time_ms", t.AsMap()}};
+    if (flow_on && it > options.flow_start_iteration) {
+      line["flow_shift_px"] = {shift.dx_px, shift.dy_px};
+      line["flow_accepted"] = shift.accepted;
+    }
+    if (options.learn_wv) line["camera_offset_uv"] = state->camera_offsets[v];
     log << line.dump() << "\n";
-    if (options.checkpoint_every > 0 && it % options.checkpoint_every == 0 &&
-        it < options.iterations) {
+    if (options.checkpoint_every > 0 && it % options.checkpoint_every == 0 && !last) {
       log.flush();
       SaveCheckpoint(*state,
                      options,
@@ -426,14 +545,26 @@ TrainReport RunIterations(const TrainingScene& scene,
     if (control.progress &&
         !control.progress(static_cast<double>(it) / options.iterations, "train"))
       throw Error("train: cancelled at iteration " + std::to_string(it));
+    if (stop) {
+      report.early_stopped = true;
+      break;
+    }
   }
   log.flush();
   report.iterations = state->iteration;
   report.num_final = state->model.size();
   report.photometric_first = first_count ? first_sum / first_count : 0;
-  report.photometric_last = last_count ? last_sum / last_count : 0;
+  double last_sum = 0;
+  for (double p : recent_photometric) last_sum += p;
+  report.photometric_last =
+      recent_photometric.empty() ? 0 : last_sum / static_cast<double>(recent_photometric.size());
   report.wall_time_s = MsSince(run_start) / 1000.0;
   report.peak_rss_bytes = PeakRssBytes();
+  if (early_stopping_on) {
+    report.best_check_iteration = state->early_stopping.best_iteration;
+    report.best_check_photometric = state->early_stopping.best;
+  }
+  report.stop_reason = StopReason(options, report);
   return report;
 }
 

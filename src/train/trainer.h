@@ -5,20 +5,30 @@
 // through every render; Adam on the Gaussians and on the view's appearance (not on the last
 // iteration); pruning of Gaussians with opacity logit < prune_opacity_logit with their Adam
 // state. Deterministic for a seed and a thread count.
+// EOGS++ additions, each behind an option (train_options.h): opacity reset (METHOD §5.4) after
+// the step and pruning; early stopping on the photometric loss (§5.5); the optical-flow
+// pointing correction of the trained view (§6: the shift Δ̄ between the observation and the
+// final render, estimated by flow/image_shift.h, warps the render in the photometric loss
+// only, with no gradient through Δ̄); learn-wv offsets (b_u, b_v) per view (§6.8) trained with
+// the rasterizer's camera-offset gradient of the main, perturbed and sun renders, all three
+// cameras built from the shifted camera.
 //
 // Files written into the run folder (all atomically, except the append-only log):
 //   train_log.jsonl     one JSON object per iteration: iteration, view, loss terms, Gaussian
-//                       count, time per phase in ms
+//                       count, time per phase in ms; with the flow, "flow_shift_px" [dx, dy]
+//                       and "flow_accepted"; with learn-wv, "camera_offset_uv" [b_u, b_v]
 //   checkpoint.bin      every checkpoint_every iterations (train/checkpoint.h)
 //   model.ply           the final model, standard 3DGS PLY (train/trained_run.h)
-//   cameras.json        the learned per-view appearance
+//   cameras.json        the learned per-view appearance, and (trained_run.h) the last flow
+//                       shift and the learn-wv offset of each view
 //   train_report.json   options, scene, scaling, iterations, wall/phase times, peak memory,
-//                       final losses
+//                       final losses, and "stop": whether, when and why training stopped
 #pragma once
 
 #include "splat/gaussian_model.h"
 #include "train/adam.h"
 #include "train/appearance.h"
+#include "train/early_stopping.h"
 #include "train/rng.h"
 #include "train/train_options.h"
 #include "train/training_scene.h"
@@ -35,6 +45,14 @@ namespace eogs::train {
 // Parameter groups of the Gaussian optimiser, in checkpoint order.
 enum GaussianGroup { kMeans = 0, kFeatures, kOpacity, kScaling, kRotation, kNumGroups };
 
+// The last flow shift estimated for a view (METHOD §6): observation(p) ≈ render(p + Δ̄).
+struct ViewFlowShift {
+  double dx_px = 0;
+  double dy_px = 0;
+  bool accepted = false;  // within the gate, so the warp was applied
+  int iteration = 0;      // iteration of the estimate, 0 = never estimated
+};
+
 // Everything that evolves during training; a checkpoint stores exactly this.
 struct TrainState {
   int iteration = 0;  // completed iterations
@@ -47,6 +65,10 @@ struct TrainState {
   std::vector<int> view_stack;    // views left in the current epoch
   std::uint64_t num_initial = 0;  // N_init of the opacity sparsity term
   double spatial_lr_scale = 1;
+  EarlyStoppingState early_stopping;
+  std::vector<ViewFlowShift> flow_shifts;             // per view
+  std::vector<std::array<double, 2>> camera_offsets;  // per view: learn-wv (b_u, b_v), normalised
+  std::vector<AdamState<double>> camera_offset_adam;  // per view
 };
 
 // Loss terms of one iteration (0 when inactive).
@@ -71,7 +93,8 @@ struct PhaseTimes {
   double perturbed_forward = 0;
   double perturbed_backward = 0;
   double losses = 0;     // appearance, shadow lookup, photometric, consistency, regularisers
-  double optimizer = 0;  // Adam steps and pruning
+  double flow = 0;       // flow-shift estimation and the warp with its backward
+  double optimizer = 0;  // Adam steps, pruning and the opacity reset
   std::map<std::string, double> AsMap() const;
 };
 
@@ -87,6 +110,11 @@ struct TrainReport {
   // Mean photometric loss over the first and the last 10% of this run's iterations.
   double photometric_first = 0;
   double photometric_last = 0;
+  // How training ended: early stopping (METHOD §5.5) or train.iterations reached.
+  bool early_stopped = false;
+  int best_check_iteration = 0;  // early stopping: iteration of the best check mean (0 = off)
+  double best_check_photometric = 0;
+  std::string stop_reason;
 };
 
 struct TrainControl {
@@ -100,7 +128,9 @@ struct TrainControl {
 // appearances, empty Adam states.
 TrainState InitialTrainState(const TrainingScene& scene, const TrainOptions& options);
 
-// Runs iterations state->iteration + 1 .. options.iterations on `state` (in place).
+// Runs iterations state->iteration + 1 .. options.iterations on `state` (in place), or up to
+// the iteration at which early stopping fires (that iteration performs no optimiser step and
+// no opacity reset, like the last one).
 TrainReport RunIterations(const TrainingScene& scene,
                           const TrainOptions& options,
                           const TrainControl& control,

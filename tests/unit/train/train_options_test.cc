@@ -71,6 +71,52 @@ TEST(TrainOptions, ConfigOverridesDefaultsAndSetOverridesConfig) {
   EXPECT_EQ(o.FeatureDim(), 1);
 }
 
+TEST(TrainOptions, PresetsAreTheEogsDefaultsAndEogspp) {
+  EXPECT_EQ(TrainOptionsJson(PresetOptions("eogs")), TrainOptionsJson(TrainOptions{}));
+  const TrainOptions pp = PresetOptions("eogspp");
+  EXPECT_EQ(pp.iterations, 40000);
+  EXPECT_EQ(pp.mode, "3pan");
+  EXPECT_EQ(pp.opacity_reset_interval, 3000);
+  EXPECT_DOUBLE_EQ(pp.opacity_reset_value, 0.01);
+  EXPECT_EQ(pp.early_stop_patience * pp.early_stop_check_every, 6000);
+  EXPECT_EQ(pp.flow_estimator, "dis");
+  EXPECT_EQ(pp.flow_dis_preset, "medium");
+  EXPECT_EQ(pp.flow_reduction, "median");
+  EXPECT_EQ(pp.flow_start_iteration, 1500);
+  EXPECT_FALSE(pp.learn_wv);
+  EXPECT_NO_THROW(pp.Check());
+  // The example config of the preset gives the same options over the EOGS defaults.
+  const auto path = test::SourceDir() / "examples/configs/train_eogspp.json";
+  EXPECT_EQ(test::ValidateAgainstSchema(path, "train_config.schema.json").exit_code, 0);
+  EXPECT_EQ(TrainOptionsJson(ReadTrainConfig(path.string())), TrainOptionsJson(pp));
+  EXPECT_THROW(PresetOptions("eogs2"), ConfigError);
+}
+
+TEST(TrainOptions, BooleanAndFlowOptionsParseAndCheck) {
+  TrainOptions o;
+  ApplyTrainOverride("train.learn_wv=true", &o);
+  EXPECT_TRUE(o.learn_wv);
+  ApplyTrainOverride("train.flow_estimator=phase_correlate", &o);
+  EXPECT_NO_THROW(o.Check());
+  try {
+    ApplyTrainOverride("train.learn_wv=1", &o);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'train.learn_wv' must be true or false"));
+  }
+  o.flow_estimator = "raft";
+  try {
+    o.Check("c.json");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'train.flow_estimator' must be one of none, dis"));
+    EXPECT_THAT(e.what(), HasSubstr("[c.json]"));
+  }
+  o = TrainOptions{};
+  o.opacity_reset_value = 1.0;
+  EXPECT_THROW(o.Check(), ConfigError);
+}
+
 TEST(TrainOptions, ErrorsNameTheKeyAndTheFile) {
   test::TempDir dir;
   const std::string path = (dir / "bad.json").string();

@@ -1,0 +1,268 @@
+// The EOGS++ additions of the training loop on the synthetic scene: opacity reset, early
+// stopping, the flow pointing correction, learn-wv, and resuming with all of them.
+#include "synthetic_scene.h"
+#include "test_support.h"
+
+#include "splat/gaussian_model.h"
+#include "train/checkpoint.h"
+#include "train/trained_run.h"
+#include "train/trainer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+namespace eogs::train {
+namespace {
+
+using Json = nlohmann::json;
+using ::testing::HasSubstr;
+
+std::string ReadBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<Json> ReadLog(const std::filesystem::path& path) {
+  std::vector<Json> lines;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) lines.push_back(Json::parse(line));
+  return lines;
+}
+
+TrainOptions ShortOptions(int iterations) {
+  TrainOptions o;
+  o.iterations = iterations;
+  o.shadow_start_iteration = 5;
+  o.consistency_start_iteration = 5;
+  o.threads = 2;
+  o.seed = 42;
+  return o;
+}
+
+// Runs `options` on `state` and calls `at(iteration)` after each iteration's bookkeeping.
+void RunWithHook(const TrainingScene& scene,
+                 const TrainOptions& options,
+                 const std::filesystem::path& dir,
+                 TrainState* state,
+                 const std::function<void(int)>& at) {
+  TrainControl control;
+  control.run_dir = dir.string();
+  control.progress = [&](double fraction, const std::string&) {
+    at(static_cast<int>(std::lround(fraction * options.iterations)));
+    return true;
+  };
+  RunIterations(scene, options, control, state);
+}
+
+TEST(OpacityReset, CapsOpacityAndZeroesItsMomentsAfterTheStep) {
+  TrainOptions reset = ShortOptions(12);
+  reset.opacity_reset_interval = 10;
+  reset.opacity_reset_value = 0.008;
+  TrainOptions plain = reset;
+  plain.opacity_reset_interval = 0;
+  const TrainingScene scene = testing::SyntheticScene(reset);
+  test::TempDir a, b;
+  TrainState with = InitialTrainState(scene, reset);
+  TrainState without = InitialTrainState(scene, plain);
+  TrainState with_at_10, without_at_10;
+  RunWithHook(scene, reset, a.path(), &with, [&](int it) {
+    if (it == 10) with_at_10 = with;
+  });
+  RunWithHook(scene, plain, b.path(), &without, [&](int it) {
+    if (it == 10) without_at_10 = without;
+  });
+  ASSERT_EQ(with_at_10.iteration, 10);
+  // Without the reset some opacities exceed the value by iteration 10 ...
+  const float cap = static_cast<float>(std::log(0.008 / 0.992));
+  const auto& logits = without_at_10.model.opacity_logits;
+  EXPECT_GT(*std::max_element(logits.begin(), logits.end()), cap);
+  // ... with it none does, and the opacity group's moments are zero (its step count kept).
+  const auto& reset_logits = with_at_10.model.opacity_logits;
+  EXPECT_LE(*std::max_element(reset_logits.begin(), reset_logits.end()), cap);
+  const AdamState<float>& opacity_adam = with_at_10.gaussian_adam[kOpacity];
+  EXPECT_TRUE(std::all_of(opacity_adam.first_moment().begin(),
+                          opacity_adam.first_moment().end(),
+                          [](float m) { return m == 0.0f; }));
+  EXPECT_TRUE(std::all_of(opacity_adam.second_moment().begin(),
+                          opacity_adam.second_moment().end(),
+                          [](float v) { return v == 0.0f; }));
+  EXPECT_EQ(opacity_adam.step(), without_at_10.gaussian_adam[kOpacity].step());
+  // Every other group and the opacities below the cap are untouched.
+  EXPECT_EQ(with_at_10.model.means, without_at_10.model.means);
+  EXPECT_EQ(with_at_10.model.features, without_at_10.model.features);
+  EXPECT_EQ(with_at_10.model.log_scales, without_at_10.model.log_scales);
+  EXPECT_EQ(with_at_10.model.quats, without_at_10.model.quats);
+  for (int g : {kMeans, kFeatures, kScaling, kRotation})
+    EXPECT_EQ(with_at_10.gaussian_adam[g].second_moment(),
+              without_at_10.gaussian_adam[g].second_moment());
+  for (std::size_t i = 0; i < logits.size(); ++i)
+    EXPECT_EQ(reset_logits[i], std::min(logits[i], cap)) << i;
+}
+
+TEST(EarlyStoppingTraining, StopsWithTinyPatienceAndReportsWhy) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(400);
+  o.early_stop_patience = 3;
+  o.early_stop_check_every = 2;
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  const TrainReport r = Train(scene, o, control);
+  ASSERT_TRUE(r.early_stopped);
+  EXPECT_LT(r.iterations, 400);
+  EXPECT_EQ(r.iterations % 2, 0);
+  // Replay METHOD §5.5 on the logged photometric losses: the stop iteration is the first check
+  // at which 3 checks in a row brought no strictly lower 2-iteration mean.
+  const std::vector<Json> log = ReadLog(dir / "train_log.jsonl");
+  ASSERT_EQ(static_cast<int>(log.size()), r.iterations);
+  double best = std::numeric_limits<double>::infinity();
+  int counter = 0, expected_stop = 0, best_it = 0;
+  for (int it = 2; it <= r.iterations && !expected_stop; it += 2) {
+    const double mean = (log[it - 2]["loss"]["photometric"].get<double>() +
+                         log[it - 1]["loss"]["photometric"].get<double>()) /
+                        2;
+    if (mean < best) {
+      best = mean;
+      best_it = it;
+      counter = 0;
+    } else if (++counter == 3) {
+      expected_stop = it;
+    }
+  }
+  EXPECT_EQ(r.iterations, expected_stop);
+  EXPECT_EQ(r.best_check_iteration, best_it);
+  const Json report = Json::parse(ReadBytes(dir / "train_report.json"));
+  EXPECT_EQ(report["iterations"], r.iterations);
+  EXPECT_TRUE(report["stop"]["early_stopped"].get<bool>());
+  EXPECT_EQ(report["stop"]["iteration"], r.iterations);
+  EXPECT_EQ(report["stop"]["best_check_iteration"], best_it);
+  EXPECT_THAT(report["stop"]["reason"].get<std::string>(), HasSubstr("early stopping"));
+  // The final (not the best) parameters are written.
+  EXPECT_TRUE(std::filesystem::exists(dir / "model.ply"));
+}
+
+TEST(EarlyStoppingTraining, ReportSaysWhenTheIterationsRanOut) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(6);
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  const TrainReport r = Train(scene, o, control);
+  EXPECT_FALSE(r.early_stopped);
+  const Json report = Json::parse(ReadBytes(dir / "train_report.json"));
+  EXPECT_FALSE(report["stop"]["early_stopped"].get<bool>());
+  EXPECT_THAT(report["stop"]["reason"].get<std::string>(), HasSubstr("train.iterations (6)"));
+}
+
+TEST(FlowTraining, ShiftsAreLoggedAndWrittenIntoCameras) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(40);
+  o.flow_estimator = "dis";
+  o.flow_start_iteration = 20;
+  const TrainingScene scene = testing::SyntheticScene(o, 64);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  const TrainReport r = Train(scene, o, control);
+  const std::vector<Json> log = ReadLog(dir / "train_log.jsonl");
+  ASSERT_EQ(log.size(), 40u);
+  EXPECT_FALSE(log[19].contains("flow_shift_px"));  // iteration 20: not yet
+  ASSERT_TRUE(log[20].contains("flow_shift_px"));
+  EXPECT_EQ(log[20]["flow_shift_px"].size(), 2u);
+  EXPECT_GT(log[20]["time_ms"]["flow"].get<double>(), 0);
+  EXPECT_GT(r.phase_ms.flow, 0);
+  const Json cameras = Json::parse(ReadBytes(dir / "cameras.json"));
+  for (const Json& v : cameras["views"]) {
+    ASSERT_TRUE(v.contains("flow_shift_px")) << v["name"];
+    EXPECT_GT(v["flow_shift_iteration"].get<int>(), 20);
+  }
+  const TrainedRun run = LoadTrainedRun(dir.path().string());
+  ASSERT_EQ(run.flow_shifts.size(), 3u);
+  EXPECT_EQ(run.flow_shifts[0].dx_px, cameras["views"][0]["flow_shift_px"][0].get<double>());
+}
+
+TEST(LearnWv, RecoversAKnownCameraOffset) {
+  // The ground-truth model with frozen Gaussians (all Gaussian learning rates 0): the target of
+  // view 1 is rendered through its camera, but the camera handed to training is off by
+  // (+0.06, −0.04) normalised units (about (+1.0, −0.6) px). learn-wv must learn the opposite.
+  TrainOptions o = ShortOptions(150);
+  o.shadow_start_iteration = 1000;
+  o.consistency_start_iteration = 1000;
+  o.learn_wv = true;
+  o.learn_wv_start_iteration = 0;
+  o.lr_position = o.lr_features = o.lr_opacity = o.lr_scaling = o.lr_rotation = 0;
+  o.weight_opacity = 0;
+  TrainingScene scene = testing::SyntheticScene(o, 48);
+  scene.views[1].camera.b[0] += 0.06;
+  scene.views[1].camera.b[1] -= 0.04;
+  TrainState state = InitialTrainState(scene, o);
+  state.model = testing::GroundTruthModel(scene.scale_m);
+  state.num_initial = state.model.size();
+  const int values_per_gaussian[kNumGroups] = {3, 3, 1, 3, 4};  // means .. rotations, d = 3
+  for (int g = 0; g < kNumGroups; ++g)
+    state.gaussian_adam[g] = AdamState<float>(values_per_gaussian[g] * state.model.size());
+  test::TempDir dir;
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  RunIterations(scene, o, control, &state);
+  EXPECT_NEAR(state.camera_offsets[1][0], -0.06, 0.01);
+  EXPECT_NEAR(state.camera_offsets[1][1], 0.04, 0.01);
+  EXPECT_NEAR(state.camera_offsets[0][0], 0.0, 0.01);
+  EXPECT_NEAR(state.camera_offsets[2][1], 0.0, 0.01);
+}
+
+TEST(EogsppTraining, ResumedRunWithEveryAdditionEqualsUninterruptedRun) {
+  test::TempDir full, resumed;
+  TrainOptions o = ShortOptions(40);
+  o.opacity_reset_interval = 10;
+  o.early_stop_patience = 50;
+  o.early_stop_check_every = 2;
+  o.flow_estimator = "dis";
+  o.flow_start_iteration = 15;
+  o.learn_wv = true;
+  o.learn_wv_start_iteration = 15;
+  o.checkpoint_every = 25;
+  const TrainingScene scene = testing::SyntheticScene(o, 64);
+  TrainControl c1;
+  c1.run_dir = full.path().string();
+  Train(scene, o, c1);
+  ASSERT_TRUE(std::filesystem::exists(full / "checkpoint.bin"));
+  TrainState at_25;
+  LoadCheckpoint((full / "checkpoint.bin").string(), scene, &at_25);
+  EXPECT_EQ(at_25.iteration, 25);
+  EXPECT_GT(at_25.flow_shifts[0].iteration + at_25.flow_shifts[1].iteration +
+                at_25.flow_shifts[2].iteration,
+            0);
+  EXPECT_GT(at_25.camera_offset_adam[0].step() + at_25.camera_offset_adam[1].step() +
+                at_25.camera_offset_adam[2].step(),
+            0);
+  EXPECT_TRUE(std::isfinite(at_25.early_stopping.best));
+  TrainControl c2;
+  c2.run_dir = resumed.path().string();
+  c2.resume_from = full.path().string();
+  Train(scene, o, c2);
+  EXPECT_EQ(ReadBytes(full / "model.ply"), ReadBytes(resumed / "model.ply"));
+  EXPECT_EQ(ReadBytes(full / "cameras.json"), ReadBytes(resumed / "cameras.json"));
+  // Determinism with every addition on: a second uninterrupted run gives the same bytes.
+  test::TempDir again;
+  TrainControl c3;
+  c3.run_dir = again.path().string();
+  TrainOptions no_checkpoint = o;
+  no_checkpoint.checkpoint_every = 0;
+  Train(scene, no_checkpoint, c3);
+  EXPECT_EQ(ReadBytes(full / "model.ply"), ReadBytes(again / "model.ply"));
+}
+
+}  // namespace
+}  // namespace eogs::train

@@ -4,8 +4,9 @@
 // observation and a render through the moved camera must recover the offset within 0.2 px.
 //
 // The model is the observation itself back-projected onto a horizontal plane through the
-// ORIGINAL camera (one flat Gaussian per pixel, coloured by the pixel), so it is aligned with
-// the image and textured like it; it is rendered by the real rasterizer through both cameras.
+// ORIGINAL camera (one flat Gaussian per pixel, coloured by the pixel, at 0 ± 2 cm), so it is
+// aligned with the image and textured like it; it is rendered by the real rasterizer through both
+// cameras.
 #include "flow/image_shift.h"
 #include "jax_manifest.h"
 #include "test_support.h"
@@ -23,6 +24,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace eogs::train {
 namespace {
@@ -33,7 +35,8 @@ constexpr int kMargin = 12;  // model pixels beyond the window, so the moved vie
 TEST(FlowPointing, RecoversAKnownRpcOffsetOfOneView) {
   EOGS_REQUIRE_JAX068();
   const auto dir = test::Jax068Dir();
-  const io::DatasetJson meta = io::ReadDatasetJson((dir / "rpc_ba" / "JAX_068_002.json").string());
+  const io::DatasetJson meta =
+      io::ReadDatasetJson((dir / "rpc_ba" / "JAX_068_002_RGB.json").string());
   const camera::RpcModel rpc(*meta.rpc);
   const camera::SceneFrame frame =
       camera::BuildSceneFrame({camera::RpcView{rpc, meta.width, meta.height}},
@@ -79,6 +82,8 @@ TEST(FlowPointing, RecoversAKnownRpcOffsetOfOneView) {
   };
   const double spacing = (ground(1, 0) - ground(0, 0)).norm();
   const int side = kCrop + 2 * kMargin;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02);
   splat::GaussianModel model;
   model.Resize(static_cast<std::size_t>(side) * side, 3);
   for (int j = 0; j < side; ++j) {
@@ -88,7 +93,10 @@ TEST(FlowPointing, RecoversAKnownRpcOffsetOfOneView) {
       const Eigen::Vector2d g = ground(x, y);
       model.means[3 * k] = static_cast<float>(g[0]);
       model.means[3 * k + 1] = static_cast<float>(g[1]);
-      model.means[3 * k + 2] = 0.0f;
+      // Random altitudes within ±2 cm randomise the compositing order of the overlapping
+      // Gaussians; with one common altitude the fixed tie order would favour one side and
+      // displace the rendered texture by a fraction of a pixel.
+      model.means[3 * k + 2] = static_cast<float>(jitter(rng) / frame.scale_m);
       for (int a = 0; a < 2; ++a) model.log_scales[3 * k + a] = std::log(0.6f * spacing);
       model.log_scales[3 * k + 2] = std::log(0.05f * spacing);
       model.opacity_logits[k] = 6.0f;

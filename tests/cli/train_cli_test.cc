@@ -81,6 +81,37 @@ TEST_F(TrainCli, ShortRunWritesOutputsAndResumeGivesTheSameModel) {
   EXPECT_EQ(ReadBytes(run / "cameras.json"), ReadBytes(tmp_ / "resumed/cameras.json"));
 }
 
+TEST_F(TrainCli, EogsppPresetPrintsItsOptionsAndReportsTheStop) {
+  const fs::path run = tmp_ / "pp";
+  const CommandResult r = RunEogs({"train",
+                                   scene_,
+                                   "-o",
+                                   run.string(),
+                                   "--preset",
+                                   "eogspp",
+                                   "--iterations",
+                                   "30",
+                                   "--set",
+                                   "train.flow_start_iteration=10",
+                                   "--set",
+                                   "train.early_stop_patience=2",
+                                   "--set",
+                                   "train.early_stop_check_every=1",
+                                   "--threads",
+                                   "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("effective options (preset eogspp): {"));
+  EXPECT_THAT(r.out, HasSubstr("\"flow_estimator\":\"dis\""));
+  EXPECT_THAT(r.out, HasSubstr("\"opacity_reset_interval\":3000"));
+  EXPECT_THAT(r.out, HasSubstr("\"mode\":\"3pan\""));
+  EXPECT_THAT(r.out, HasSubstr("stopped: "));
+  const auto report = nlohmann::json::parse(ReadBytes(run / "train_report.json"));
+  EXPECT_EQ(report["options"]["flow_estimator"], "dis");
+  EXPECT_EQ(report["options"]["early_stop_patience"], 2);
+  EXPECT_EQ(report["stop"]["iteration"], report["iterations"]);
+  EXPECT_TRUE(report["stop"].contains("reason"));
+}
+
 TEST_F(TrainCli, BadConfigAndFlagsExitTwoNamingTheKey) {
   const fs::path cfg = tmp_ / "bad.json";
   std::ofstream(cfg) << R"({"schema_version": "1.0", "train": {"weight_opacty": 0.2}})";

@@ -25,6 +25,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 namespace eogs::train {
 namespace {
@@ -121,6 +122,11 @@ TEST(FlowPointing, RecoversAKnownRpcOffsetOfOneView) {
     EXPECT_NEAR(aligned.dx_px, 0.0, 0.2);
     EXPECT_NEAR(aligned.dy_px, 0.0, 0.2);
     const flow::ImageShift shift = flow::EstimateImageShift(observation, render_moved, o);
+    const std::string name = e == flow::ShiftEstimator::kDis ? "dis" : "phase_correlate";
+    RecordProperty(name + "_aligned_px",
+                   std::to_string(aligned.dx_px) + " " + std::to_string(aligned.dy_px));
+    RecordProperty(name + "_moved_px",
+                   std::to_string(shift.dx_px) + " " + std::to_string(shift.dy_px));
     EXPECT_TRUE(shift.accepted);
     EXPECT_NEAR(shift.dx_px, 2.5, 0.2) << "estimator " << static_cast<int>(e);
     EXPECT_NEAR(shift.dy_px, -1.5, 0.2) << "estimator " << static_cast<int>(e);

@@ -51,10 +51,17 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(eogs_camera_test PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
+eogs_add_test(MODULE flow
+  SRCS unit/flow/image_shift_test.cc
+  LIBS eogs_flow eogs_io GDAL::GDAL)
+
 eogs_add_test(MODULE train
   SRCS
     unit/train/adam_test.cc
     unit/train/appearance_test.cc
+    unit/train/early_stopping_test.cc
+    unit/train/eogspp_training_test.cc
+    unit/train/flow_pointing_test.cc
     unit/train/initialization_test.cc
     unit/train/jax_manifest.cc
     unit/train/jax_training_test.cc
@@ -154,3 +161,6 @@ add_test(NAME qgis/ProcessingScripts
           --eogs $<TARGET_FILE:eogs> --source ${PROJECT_SOURCE_DIR} --data ${EOGS_DATA_DIR})
 set_tests_properties(qgis/ProcessingScripts PROPERTIES
   LABELS qgis SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+# Benchmark (not a test): cost of the flow pointing correction at JAX_068 resolution.
+add_executable(eogs_flow_bench unit/flow/flow_bench.cc)
+target_link_libraries(eogs_flow_bench PRIVATE eogs_flow eogs_io GDAL::GDAL eogs_warnings)

@@ -6,6 +6,7 @@ add_executable(eogs
   dsm_command.cc
   eval_command.cc
   info_command.cc
+  mesh_command.cc
   prepare_command.cc
   render_command.cc
   synth_command.cc

@@ -17,6 +17,7 @@ std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeDsmCommand();
+std::unique_ptr<Command> MakeMeshCommand();
 
 inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeInfoCommand,
@@ -24,6 +25,7 @@ inline constexpr std::unique_ptr<Command> (*kCommandFactories[])() = {
     MakeTrainCommand,
     MakeRenderCommand,
     MakeDsmCommand,
+    MakeMeshCommand,
     MakeEvalCommand,
     MakeSynthCommand,
     MakeBenchCommand,

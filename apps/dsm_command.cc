@@ -1,8 +1,13 @@
-// `eogs dsm RUN_DIR -o dsm.tif`: the DSM of a trained run (nadir render -> UTM points -> 3 × 3
-// mean grid, METHOD §7.1) as a Float32 COG GeoTIFF with a JSON provenance sidecar.
+// `eogs dsm RUN_DIR -o dsm.tif [--method nadir|tsdf|mesh]`: the DSM of a trained run (nadir
+// render -> UTM points -> 3 × 3 mean grid, METHOD §7.1; or the TSDF fusion of the training views,
+// METHOD §8, sampled as the column zero crossing or from the cleaned mesh) as a Float32 COG
+// GeoTIFF with a JSON provenance sidecar (and, for tsdf/mesh, a confidence GeoTIFF).
 #include "command.h"
 #include "commands.h"
+#include "fusion_args.h"
+#include "fusion_report.h"
 #include "progress_printer.h"
+#include "run_folder.h"
 
 #include "dsm/dsm_product.h"
 #include "train/trained_run.h"
@@ -22,15 +27,19 @@ class DsmCommand : public Command {
  public:
   const char* Name() const override { return "dsm"; }
   const char* Description() const override {
-    return "DSM GeoTIFF of a trained run (nadir render, 3x3 mean grid; heights above the WGS 84 "
-           "ellipsoid) with a JSON provenance sidecar";
+    return "DSM GeoTIFF of a trained run (nadir render, or TSDF fusion of the training views; "
+           "heights above the WGS 84 ellipsoid) with a JSON provenance sidecar";
   }
 
   void AddArgs(CLI::App& app) override {
     app.add_option("RUN_DIR", run_dir_, "Run folder written by 'eogs train'")->required();
     app.add_option("-o,--output", output_, "Output DSM GeoTIFF (FILE; sidecar FILE.json)")
         ->required();
-    app.add_option("--method", options_.method, "DSM method: nadir (nadir render, METHOD 7.1)")
+    app.add_option("--method",
+                   options_.method,
+                   "DSM method: nadir (nadir render, METHOD 7.1), tsdf (zero crossing of the "
+                   "fused TSDF, METHOD 8) or mesh (highest surface of the cleaned TSDF mesh); "
+                   "tsdf and mesh also write FILE_confidence.tif (fused weight per cell)")
         ->default_val("nadir");
     app.add_option("--cell-size,--tr", options_.cell_size_m, "Cell size, metres (as gdalwarp -tr)")
         ->default_val(0.5);
@@ -41,70 +50,50 @@ class DsmCommand : public Command {
                    "of the nadir points, origin on a multiple of the cell)")
         ->expected(4);
     app.add_flag("--overwrite", overwrite_, "Replace an existing output");
+    fusion_args_.Add(app, true);
   }
 
   int Run(const GlobalOptions& global) override {
     if (!bounds_.empty()) options_.bounds_m = {bounds_[0], bounds_[1], bounds_[2], bounds_[3]};
     options_.Check();
-    CheckOutputs();
-    if (!fs::is_directory(run_dir_)) {
-      throw InputError(
-          "dsm: run folder not found; expected the output folder of 'eogs train' "
-          "(RUN_DIR=" +
-          run_dir_ + ") [" + run_dir_ + "]");
-    }
-    for (const char* file : {"train_report.json", "model.ply", "cameras.json"}) {
-      const fs::path path = fs::path(run_dir_) / file;
-      if (!fs::exists(path)) {
-        throw InputError(std::string("dsm: the run folder has no ") + file +
-                         "; expected a finished 'eogs train' run (RUN_DIR=" + run_dir_ + ") [" +
-                         path.string() + "]");
-      }
-    }
+    const bool fused = options_.method != "nadir";
+    std::vector<std::string> outputs = {output_, output_ + ".json"};
+    if (fused) outputs.push_back(dsm::ConfidencePathFor(output_));
+    CheckOutputs("dsm", output_, outputs, overwrite_);
+    RequireRunFolder("dsm", run_dir_);
+    if (fused) options_.fusion = fusion_args_.Resolve();
     ProgressPrinter printer(global.progress && !global.quiet);
     const train::TrainedRun run = train::LoadTrainedRun(run_dir_);
     const dsm::DsmProduct product = dsm::MakeDsm(run, options_, printer.Callback());
     dsm::WriteDsm(product, output_);
     if (!global.quiet) {
       std::printf(
-          "DSM %dx%d at %.3g m (EPSG:%d), %ld of %ld cells valid; %ld nadir points\n"
+          "DSM (%s) %dx%d at %.3g m (EPSG:%d), %ld of %ld cells valid\n"
           "wrote %s and %s.json\n",
+          options_.method.c_str(),
           product.grid.width,
           product.grid.height,
           product.grid.cell_size_m,
           product.epsg,
           product.num_valid_cells,
           static_cast<long>(product.grid.width) * product.grid.height,
-          product.num_points,
           output_.c_str(),
           output_.c_str());
+      if (product.confidence) {
+        std::printf("wrote %s (confidence)\n", dsm::ConfidencePathFor(output_).c_str());
+      }
+      if (product.fusion) PrintFusion(*product.fusion);
     }
     return 0;
   }
 
  private:
-  // Fails before any work when an output exists (without --overwrite) or its folder is missing.
-  void CheckOutputs() const {
-    const fs::path folder = fs::path(output_).parent_path();
-    if (!folder.empty() && !fs::is_directory(folder)) {
-      throw ConfigError(
-          "dsm: the folder '" + folder.string() +
-          "' of the output does not exist; expected an existing folder (-o=" + output_ + ")");
-    }
-    if (overwrite_) return;
-    for (const std::string& path : {output_, output_ + ".json"}) {
-      if (fs::exists(path)) {
-        throw ConfigError("dsm: output exists; use --overwrite to replace it (-o=" + output_ +
-                          ") [" + path + "]");
-      }
-    }
-  }
-
   std::string run_dir_;
   std::string output_;
   dsm::DsmOptions options_;
   std::vector<double> bounds_;
   bool overwrite_ = false;
+  FusionArgs fusion_args_;
 };
 
 }  // namespace

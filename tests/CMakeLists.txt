@@ -111,11 +111,12 @@ target_link_libraries(eogs_train_losses_bench PRIVATE eogs_train eogs_warnings)
 
 eogs_add_test(MODULE dsm
   SRCS unit/dsm/flatten_test.cc unit/dsm/nadir_points_test.cc unit/dsm/dsm_product_test.cc
+       unit/dsm/fused_products_test.cc
   LIBS eogs_dsm GDAL::GDAL nlohmann_json::nlohmann_json)
 
-# `eogs dsm` / `eogs render` as a user meets them: outputs, exit codes and messages.
+# `eogs dsm` / `eogs render` / `eogs mesh` as a user meets them: outputs, exit codes and messages.
 eogs_add_test(MODULE dsm_cli LABEL cli
-  SRCS cli/dsm_cli_test.cc
+  SRCS cli/dsm_cli_test.cc cli/fusion_cli_test.cc
   LIBS eogs_dsm GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_dsm_cli_test PRIVATE unit/dsm)
 

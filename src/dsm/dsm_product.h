@@ -1,31 +1,78 @@
-// `eogs dsm`: the DSM of a trained run (METHOD §7.1, method "nadir"): render the scene
+// `eogs dsm`: the DSM of a trained run. Method "nadir" (METHOD §7.1): render the scene
 // manifest's nadir camera (§1.6: A = [[0, 1, 0], [1, 0, 0], [0, 0, s]], b = 0, the raster size of
 // the first view, export background altitude = the run's min altitude), unproject every pixel to
 // UTM (dsm/nadir_points.h), rasterise with the plyflatten rule (dsm/flatten.h) on the grid the
 // points give or on a user grid, and write a Float32 COG GeoTIFF (EPSG of the scene's UTM zone,
 // NaN nodata, heights in metres above the WGS 84 ellipsoid) with a JSON provenance sidecar
-// `<output>.json` (schemas/run_metadata.schema.json).
+// `<output>.json` (schemas/run_metadata.schema.json). Methods "tsdf" and "mesh" (METHOD §8,
+// dsm/fused_products.h): the TSDF fusion of the training views' altitude maps, sampled at the
+// cell centres as the sub-voxel zero crossing per column ("tsdf") or as the highest surface of
+// the cleaned marching-cubes mesh ("mesh"), on the same grid as "nadir" (the plyflatten grid of
+// the nadir camera's pixel centres, or the user grid) and with the same GeoTIFF conventions,
+// plus a companion confidence raster (fused TSDF weight per cell) named in the sidecar.
 #pragma once
 
 #include "dsm/flatten.h"
+#include "dsm/view_altitude_maps.h"
+#include "fusion/tsdf_volume.h"
 #include "io/raster_io.h"
+#include "mesh/mesh_cleanup.h"
 #include "train/trained_run.h"
 #include "util/progress.h"
 
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace eogs::dsm {
 
-inline constexpr const char* kRunMetadataSchemaVersion = "1.0";
+inline constexpr const char* kRunMetadataSchemaVersion = "1.1";
+
+// Options of the TSDF fusion (methods "tsdf" and "mesh", and `eogs mesh`).
+struct FusionOptions {
+  fusion::TsdfOptions tsdf;          // METHOD §8.2–8.5 defaults
+  ViewAltitudeOptions views;         // per-view shifts (default zero)
+  mesh::MeshCleanupOptions cleanup;  // used where a mesh is made
+
+  void Check() const;  // throws ConfigError naming the option
+};
+
+// What a fused product records about its fusion (sidecars, reports).
+struct FusionRecord {
+  fusion::TsdfOptions tsdf;
+  std::string shift_mode;  // "warp_altitude" or "camera_offset"
+  struct View {
+    std::string name;
+    int width = 0;
+    int height = 0;
+    PixelShift shift;
+  };
+  std::vector<View> views;
+  std::array<int, 3> volume_voxels{0, 0, 0};    // per axis
+  std::array<double, 3> volume_min_m{0, 0, 0};  // metric frame (metres about c)
+  long num_blocks = 0;
+  long volume_bytes = 0;
+  double seconds_render = 0;
+  double seconds_integrate = 0;  // allocation, integration and priors
+  // Mesh (when one was made):
+  bool has_mesh = false;
+  long raw_vertices = 0;
+  long raw_faces = 0;
+  double seconds_marching_cubes = 0;
+  double seconds_cleanup = 0;
+  mesh::MeshCleanupOptions cleanup_options;
+  mesh::MeshCleanupReport cleanup;
+  bool coloured = false;
+};
 
 struct DsmOptions {
-  std::string method = "nadir";  // the only method so far
+  std::string method = "nadir";  // "nadir", "tsdf" or "mesh"
   double cell_size_m = 0.5;      // r, metres (the reference: 0.5 for JAX, 0.3 for IARPA)
   // User grid (UTM metres of the scene's zone, gdalwarp -te order: x_min y_min x_max y_max);
   // unset: the plyflatten grid of all points.
   std::optional<std::array<double, 4>> bounds_m;
+  FusionOptions fusion;  // methods "tsdf" and "mesh"
 
   void Check() const;  // throws ConfigError naming the option
 };
@@ -48,11 +95,15 @@ struct DsmProduct {
   long num_points_used = 0;  // of which reached the grid
   long num_valid_cells = 0;
   std::string created_utc;  // ISO 8601
+  // Methods "tsdf" and "mesh": fused weight per cell ([1, H, W], the raster's grid; NaN where the
+  // DSM is NaN, 0 where only the hole-filled mesh gives a height) and the fusion's record.
+  std::optional<io::GeoRaster> confidence;
+  std::optional<FusionRecord> fusion;
 };
 
-// Builds the DSM of `run`. Needs the run's scene manifest (for the nadir camera, the frame and
-// the UTM zone): throws InputError naming train_report.json when it is not recorded or missing.
-// Progress: render, then rasterisation.
+// Builds the DSM of `run` with options.method. Needs the run's scene manifest (for the nadir
+// camera, the frame and the UTM zone): throws InputError naming train_report.json when it is not
+// recorded or missing. Progress: render, then rasterisation (nadir); fusion, then sampling.
 DsmProduct MakeDsm(const train::TrainedRun& run,
                    const DsmOptions& options,
                    const util::ProgressFn& progress = util::NoProgress());
@@ -60,8 +111,19 @@ DsmProduct MakeDsm(const train::TrainedRun& run,
 // The provenance document (schemas/run_metadata.schema.json) of a product written to `path`.
 std::string DsmProvenanceJson(const DsmProduct& product, const std::string& path);
 
-// Writes the GeoTIFF (COG layout) at `path` and the sidecar at `path` + ".json", each atomically.
-// Throws IoError when a file cannot be written.
+// The grid every method uses without user bounds: the plyflatten grid (METHOD §7.1) of the nadir
+// camera's pixel centres (which do not depend on the altitude for the vertical nadir camera).
+DsmGrid DefaultDsmGrid(const io::SceneManifest& manifest, double cell_size_m);
+
+// The companion confidence raster of a DSM written to `path`: "<stem>_confidence<ext>" beside it.
+std::string ConfidencePathFor(const std::string& path);
+
+// Writes the GeoTIFF (COG layout) at `path`, the confidence raster (when the product has one) at
+// ConfidencePathFor(path), and the sidecar at `path` + ".json", each atomically. Throws IoError
+// when a file cannot be written.
 void WriteDsm(const DsmProduct& product, const std::string& path);
+
+// JSON of a fusion record (the "fusion" object of the DSM and mesh sidecars).
+std::string FusionRecordJson(const FusionRecord& record);
 
 }  // namespace eogs::dsm

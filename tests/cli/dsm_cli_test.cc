@@ -70,9 +70,9 @@ TEST_F(DsmCli, MissingRunFolderOrModelIsExitTwoNamingTheFile) {
 
 TEST_F(DsmCli, BadOptionsAreExitTwo) {
   const std::string out = (dir_ / "c.tif").string();
-  auto r = test::RunEogs({"dsm", run_.string(), "-o", out, "--method", "tsdf"});
+  auto r = test::RunEogs({"dsm", run_.string(), "-o", out, "--method", "lidar"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("tsdf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--method=lidar"), std::string::npos) << r.err;
   r = test::RunEogs({"dsm", run_.string(), "-o", out, "--cell-size", "0"});
   EXPECT_EQ(r.exit_code, 2);
   r = test::RunEogs({"dsm", run_.string(), "-o", out, "--bounds", "10", "0", "0", "10"});

@@ -11,6 +11,7 @@
 #include "test_support.h"
 
 #include "dsm/dsm_product.h"
+#include "dsm/fused_products.h"
 #include "eval/dsm_evaluation.h"
 #include "io/raster_io.h"
 #include "io/scene_manifest.h"
@@ -25,6 +26,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <vector>
 
 namespace eogs::dsm {
@@ -44,7 +47,12 @@ eval::EvalReport Score(const std::string& prediction) {
 TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
   EOGS_REQUIRE_JAX068();
   GDALAllRegister();
-  test::TempDir dir;
+  test::TempDir temp;
+  // EOGS_TEST_KEEP_RUN=FOLDER keeps the scene, run and DSMs there (for measurements with the CLI
+  // on the same run: `eogs dsm --method tsdf`, `eogs mesh`).
+  const char* keep = std::getenv("EOGS_TEST_KEEP_RUN");
+  const std::filesystem::path dir = keep != nullptr ? std::filesystem::path(keep) : temp.path();
+  std::filesystem::create_directories(dir);
   const auto start = std::chrono::steady_clock::now();
   constexpr int kCropPx = 128, kViews = 8, kIterations = 1500;
   constexpr double kHalfM = 12;  // DSM half width about the scene centre
@@ -122,6 +130,52 @@ TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
   EXPECT_GT(ours.headline().pixels.scored, 1500);  // of 48 × 48 cells
   EXPECT_GT(plane_mae, 1.0);  // the crop is not flat, so the comparison means something
   EXPECT_LT(ours_mae, 0.5 * plane_mae);
+
+  // The fused DSMs of the same run on the same grid (METHOD §8): TSDF zero crossing and the
+  // cleaned mesh.
+  const auto fuse_start = std::chrono::steady_clock::now();
+  options.method = "tsdf";
+  const DsmProduct tsdf = MakeDsm(run, options);
+  const double tsdf_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - fuse_start).count();
+  const auto mesh_start = std::chrono::steady_clock::now();
+  options.method = "mesh";
+  const DsmProduct mesh = MakeDsm(run, options);
+  const double mesh_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - mesh_start).count();
+  EXPECT_EQ(tsdf.raster.geotransform, dsm.raster.geotransform);
+  EXPECT_EQ(mesh.raster.geotransform, dsm.raster.geotransform);
+  WriteDsm(tsdf, (dir / "dsm_tsdf.tif").string());
+  WriteDsm(mesh, (dir / "dsm_mesh.tif").string());
+  const eval::EvalReport tsdf_report = Score((dir / "dsm_tsdf.tif").string());
+  const eval::EvalReport mesh_report = Score((dir / "dsm_mesh.tif").string());
+  const double tsdf_mae = tsdf_report.headline().errors.mae_m;
+  const double mesh_mae = mesh_report.headline().errors.mae_m;
+  const mesh::MeshCleanupReport& cleanup = mesh.fusion->cleanup;
+  std::printf(
+      "[ jax crop ] fused DSMs: TSDF MAE %.3f m (scored %ld cells, %.1f s), mesh MAE %.3f m "
+      "(scored %ld cells, %.1f s), nadir MAE %.3f m; volume %ld blocks %.1f MiB; mesh %ld -> "
+      "%d faces, %d of %d components removed, holes %d (%.1f m2) -> %d (%.1f m2)\n",
+      tsdf_mae,
+      tsdf_report.headline().pixels.scored,
+      tsdf_s,
+      mesh_mae,
+      mesh_report.headline().pixels.scored,
+      mesh_s,
+      ours_mae,
+      tsdf.fusion->num_blocks,
+      tsdf.fusion->volume_bytes / 1048576.0,
+      mesh.fusion->raw_faces,
+      cleanup.output_faces,
+      cleanup.components_removed,
+      cleanup.components_before,
+      cleanup.holes_before.count,
+      cleanup.holes_before.area_m2,
+      cleanup.holes_after.count,
+      cleanup.holes_after.area_m2);
+  EXPECT_GT(tsdf_report.headline().pixels.scored, 1500);
+  EXPECT_LT(tsdf_mae, 0.5 * plane_mae);
+  EXPECT_LT(std::abs(mesh_mae - tsdf_mae), 0.05);
 }
 
 }  // namespace

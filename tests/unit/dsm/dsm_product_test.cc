@@ -131,7 +131,7 @@ TEST_F(DsmProductTest, GeoTiffConventionsAndSidecarSchema) {
 
 TEST_F(DsmProductTest, SidecarSchemaRejectsAWrongDocument) {
   const std::string bad = (dir_ / "bad.json").string();
-  std::ofstream(bad) << R"({"schema_version": "1.0", "product": "dsm", "method": "tsdf"})";
+  std::ofstream(bad) << R"({"schema_version": "1.0", "product": "dsm", "method": "lidar"})";
   EXPECT_NE(test::ValidateAgainstSchema(bad, "run_metadata.schema.json").exit_code, 0);
 }
 
@@ -141,7 +141,7 @@ TEST_F(DsmProductTest, BoundsOutsideTheSceneAndBadOptionsAreRejected) {
   o.bounds_m = {{0.0, 0.0, 10.0, 10.0}};
   EXPECT_THROW(MakeDsm(run, o), InputError);
   DsmOptions m;
-  m.method = "tsdf";
+  m.method = "lidar";
   EXPECT_THROW(MakeDsm(run, m), ConfigError);
   train::TrainedRun no_manifest = run;
   no_manifest.manifest.reset();

@@ -7,6 +7,9 @@
 // before train's latest merge) against the flat plane's 6.07 m over the 24 × 24 m grid. Shadow
 // mapping from iteration 100 matters here: the ground north of the building is in cast shadow (sun
 // azimuth ~155°); starting it at 500 gave 4.4 m (the roof extended over the shadow).
+// The fused DSMs of the same run on the same grid (METHOD §8, zero image shifts), measured
+// 2026-12-14 under load: TSDF MAE 1.595 m, mesh MAE 1.594 m against nadir 1.743 m (fusion 0.8 s,
+// mesh DSM 2.4 s; 539 blocks, 4.1 MiB; 45 components -> 2, holes 6 -> 1 (the outer border)).
 #include "jax_crop.h"
 #include "test_support.h"
 
@@ -174,7 +177,8 @@ TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
       cleanup.holes_after.count,
       cleanup.holes_after.area_m2);
   EXPECT_GT(tsdf_report.headline().pixels.scored, 1500);
-  EXPECT_LT(tsdf_mae, 0.5 * plane_mae);
+  // Issue 7's acceptance on this crop: TSDF no worse than nadir, mesh within 5 cm of TSDF.
+  EXPECT_LE(tsdf_mae, ours_mae);
   EXPECT_LT(std::abs(mesh_mae - tsdf_mae), 0.05);
 }
 

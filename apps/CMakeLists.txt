@@ -8,6 +8,7 @@ add_executable(eogs
   info_command.cc
   json_usage.cc
   output_options.cc
+  mesh_command.cc
   prepare_command.cc
   render_command.cc
   run_command.cc

@@ -87,7 +87,7 @@ eogs_add_test(MODULE match
 
 eogs_add_test(MODULE pipeline
   SRCS unit/pipeline/prepare_test.cc
-  LIBS eogs_pipeline GDAL::GDAL)
+  LIBS eogs_pipeline eogs_synth GDAL::GDAL)
 
 eogs_add_test(MODULE prepare_cli LABEL cli
   SRCS cli/prepare_cli_test.cc

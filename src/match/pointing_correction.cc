@@ -149,6 +149,13 @@ TriangulatedTracks TriangulateTracks(const std::vector<const camera::RpcModel*>&
         triangulation.start_height_m = rpcs[track[used[0]].view]->coefficients().height_off;
         const camera::TriangulatedPoint point = camera::TriangulateRpc(observations, triangulation);
         if (!point.converged) break;
+        // Outside an RPC's height domain the rational polynomials extrapolate: such a point is a
+        // wrong match slid along the epipolar curve, not a surface point (see the header).
+        const bool inside_domain = std::all_of(used.begin(), used.end(), [&](std::size_t k) {
+          const camera::RpcCoefficients& rpc = rpcs[track[k].view]->coefficients();
+          return std::abs(point.lon_lat_h.z() - rpc.height_off) <= std::abs(rpc.height_scale);
+        });
+        if (!inside_domain) break;
         bool all_inliers = true;
         double sum_squares = 0;
         for (std::size_t k = 0; k < used.size(); ++k) {
@@ -288,12 +295,20 @@ PointingCorrectionReport EstimatePointingCorrection(
     }
     if (num_points == 0) break;
     center /= num_points;
-    // The system is singular along the common scene translation (3 dof): a tiny ridge term
-    // picks the near minimum-norm step; RemoveCommonTranslation then fixes the gauge exactly.
+    // The system is singular along the common scene translation (3 dof), and nearly singular
+    // along the translation of a group of views that shares few tracks with the rest (or the
+    // along-epipolar shift of a two-view group), where round-off in the gradient then gave
+    // steps of thousands of pixels (synthetic 128 m scene, seed 3: 70 tracks over 8 views). A
+    // ridge of kStepRidge (each inlier observation adds 1 to its view's diagonal) damps those
+    // directions to a near minimum-norm step and costs nothing elsewhere: it only slows the
+    // Gauss-Newton step, the fixed point is unchanged. RemoveCommonTranslation then fixes the
+    // gauge exactly.
+    constexpr double kStepRidge = 0.01;
     double max_diagonal = 0;
     for (std::size_t k = 0; k < size; ++k)
       max_diagonal = std::max(max_diagonal, schur[k * size + k]);
-    for (std::size_t k = 0; k < size; ++k) schur[k * size + k] += 1e-9 * max_diagonal;
+    for (std::size_t k = 0; k < size; ++k)
+      schur[k * size + k] += std::max(kStepRidge, 1e-9 * max_diagonal);
     const std::vector<double> step = SolveSymmetricPositive(schur, gradient);
     std::vector<Eigen::Vector2d> updated(num_views, Eigen::Vector2d::Zero());
     for (std::size_t v = 0; v < num_views; ++v) {

@@ -44,7 +44,12 @@ struct TriangulatedTracks {
 
 // Triangulates every track through the RPCs shifted by `shifts_px` (one (col, row) per view; empty
 // = no shift). Observations whose residual exceeds `inlier_px` are dropped and the point
-// re-triangulated (once).
+// re-triangulated (once). A point whose height lies outside the height domain of an RPC that
+// observes it (|h - HEIGHT_OFF| > HEIGHT_SCALE) is rejected: a wrong match slid along the
+// epipolar curve keeps a small residual but triangulates to a wrong height, and vendor RPCs
+// (JAX_068: -21 ± 501 m) as well as `eogs synth`'s (fitted over the scene heights ± 5 m) are only
+// valid inside that domain. On the synthetic 128 m scene (seed 3, exact RPCs) this removed the
+// tie points at -85 m that put the estimated range at -93.5 .. 14.2 m (truth -26.2 .. 14.8 m).
 TriangulatedTracks TriangulateTracks(const std::vector<const camera::RpcModel*>& rpcs,
                                      const TiePoints& tie_points,
                                      const std::vector<Eigen::Vector2d>& shifts_px,

@@ -1,9 +1,11 @@
 // PrepareScene on the real JAX_068 views (skipped without the data): affine-fit residuals, the
-// estimated height range against the LiDAR's, the split, and option checks.
+// estimated height range against the LiDAR's, the split, and option checks; and on a synthetic
+// scene with exact RPCs (`eogs synth`), whose true height range is known.
 #include "pipeline/prepare.h"
 
 #include "test_support.h"
 
+#include "synth/synthetic_dataset.h"
 #include "util/error.h"
 
 #include <gdal.h>
@@ -11,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -88,6 +91,53 @@ TEST(PrepareJax, BundleAdjustedJsons) {
   for (const io::ManifestView& view : manifest.views) {
     EXPECT_EQ(view.rpc_source, "json");
     EXPECT_FALSE(view.pointing_correction.has_value());
+  }
+}
+
+// The 128 m scene of the synthetic integration test (1 m GSD, 8 views, 11-bit PAN, exact RPCs):
+// few tie points (~70 tracks), some of them wrong matches along the epipolar curve. Before the
+// RPC height-domain check they put the range at -93.5 .. 14.2 m, and with it the pointing
+// correction diverged to thousands of pixels until its step was damped.
+TEST(PrepareSynth, HeightRangeStaysNearTheGeneratedTruth) {
+  GDALAllRegister();
+  test::TempDir dir;
+  synth::SynthOptions options;
+  options.scene.size_m = 128;
+  options.gsd_m = 1;
+  options.num_views = 8;
+  options.truth_gsd_m = 1;
+  options.supersampling = 1;
+  options.seed = 3;
+  const synth::SyntheticDataset dataset = synth::GenerateSyntheticDataset(options, {});
+  synth::WriteSyntheticDataset(dataset, dir.path().string());
+  std::vector<std::string> inputs;
+  for (const synth::SyntheticView& view : dataset.views) {
+    inputs.push_back((dir.path() / "images" / (view.name + ".ntf")).string());
+  }
+  PrepareReport report;
+  const io::SceneManifest manifest =
+      PrepareScene(inputs, PrepareOptions{}, util::NoProgress(), &report);
+  const double truth_min = dataset.scene.min_height_m, truth_max = dataset.scene.max_height_m;
+  std::printf("height range %.2f .. %.2f m from %d tie points (truth %.2f .. %.2f)\n",
+              manifest.height_range.min_m,
+              manifest.height_range.max_m,
+              manifest.height_range.num_points,
+              truth_min,
+              truth_max);
+  EXPECT_EQ(manifest.height_range.method, "tie_points");
+  EXPECT_LE(manifest.height_range.min_m, truth_min);
+  EXPECT_GE(manifest.height_range.min_m, truth_min - 15.0);
+  // Roofs give few features: the high percentile + 8 m margin reaches the tallest roof to
+  // within a metre here, not beyond it (measured 14.54 m for 14.76 m).
+  EXPECT_GE(manifest.height_range.max_m, truth_max - 1.0);
+  EXPECT_LE(manifest.height_range.max_m, truth_max + 15.0);
+  ASSERT_TRUE(report.pointing_correction_applied);
+  for (const io::ManifestView& view : manifest.views) {
+    ASSERT_TRUE(view.pointing_correction.has_value()) << view.name;
+    // Exact RPCs: any correction is noise. Not yet < 0.1 px: a view pair that shares its tracks
+    // only with each other gets up to 0.6 px (see the report of issue 8).
+    EXPECT_LT(std::hypot(view.pointing_correction->col_px, view.pointing_correction->row_px), 1.0)
+        << view.name;
   }
 }
 

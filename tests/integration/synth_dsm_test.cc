@@ -39,6 +39,17 @@ eval::EvalReport Score(const std::string& prediction, const fs::path& truth) {
 // iterations: 1.38 m and 1.41 m against 0.70 m. Tall narrow buildings come out 10-34 m too low
 // and the ground carries ±2-5 m of floaters; the nadir raster (the first view's size over 2s,
 // s = 167 m) has 2 m pixels at this 1 m GSD. Run with --gtest_also_run_disabled_tests.
+// Diagnosis (issue 8, 2026-12-14): the height range is not the cause here, this test already
+// uses the truth range ± 1 m. With the same scene through `eogs prepare --height-range -27 16
+// --no-pointing-correction` and `eogs train` (same options, 100 s CPU) the DSM scored 2.51 m:
+// ground 93 % of the pixels, MAE 1.79 m (1.71 m of the 2.51 m), buildings 4.7 %, bias -16.6 m
+// (the 39.5 m and 31.3 m towers at -35 m and -24 m, i.e. at ground level). The photometric fit
+// is good (L1 0.010-0.037 per view) and the scene is consistent (marker edges within 0.1 px of
+// the RPC projection, RPC check residual 5e-5 px): the geometry the short training finds, not
+// the data, is wrong; dark flat ground comes out as a pit (the marker's dark border: mean error
+// -4.2 m, its bright square +0.5 m), as if darkness were explained by self-shadowing. Through
+// prepare's estimated range before the tie-point fix (-93.5 .. 14.2 m) the same training scored
+// 8.48 m (the surface ~54 m low): the range matters for `eogs prepare` users, not for this test.
 TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
   GDALAllRegister();
   test::TempDir dir;

@@ -49,7 +49,8 @@ eval::EvalReport Score(const std::string& prediction, const fs::path& truth) {
 // the data, is wrong; dark flat ground comes out as a pit (the marker's dark border: mean error
 // -4.2 m, its bright square +0.5 m), as if darkness were explained by self-shadowing. Through
 // prepare's estimated range before the tie-point fix (-93.5 .. 14.2 m) the same training scored
-// 8.48 m (the surface ~54 m low): the range matters for `eogs prepare` users, not for this test.
+// 8.48 m (the surface ~54 m low): the range matters for `eogs prepare` users, not for this test;
+// after it (-36.7 .. 14.5 m, spurious pointing corrections up to 0.58 px) 3.04 m.
 TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
   GDALAllRegister();
   test::TempDir dir;

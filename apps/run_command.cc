@@ -1,6 +1,7 @@
-// `eogs run IMAGES... -o OUT/`: the main job (prepare -> train -> DSM -> orthophoto -> eval when a
-// truth is given), resumable: re-running skips the stages whose inputs and options are unchanged
-// and resumes an interrupted training from its checkpoint; --force redoes everything.
+// `eogs run IMAGES... -o OUT/`: the main job (prepare -> train -> TSDF and nadir DSMs -> mesh ->
+// orthophoto -> eval when a truth is given), resumable: re-running skips the stages whose inputs
+// and options are unchanged and resumes an interrupted training from its checkpoint; --force redoes
+// everything.
 #include "command.h"
 #include "commands.h"
 #include "progress_printer.h"
@@ -21,8 +22,9 @@ class RunCommand : public Command {
  public:
   const char* Name() const override { return "run"; }
   const char* Description() const override {
-    return "The main job: images with RPCs -> scene manifest -> trained model -> DSM GeoTIFF, "
-           "orthophoto and (with --truth) accuracy report, in one resumable output folder";
+    return "The main job: images with RPCs -> scene manifest -> trained model -> DSM GeoTIFFs "
+           "(TSDF and nadir), mesh (PLY, glb), orthophoto and (with --truth) accuracy report, in "
+           "one resumable output folder";
   }
 
   void AddArgs(CLI::App& app) override {
@@ -33,8 +35,11 @@ class RunCommand : public Command {
         ->required();
     app.add_option("-o,--output", options_.output_dir, "Output folder (created if missing)")
         ->required();
-    app.add_option("--preset", options_.preset, "Training preset: eogs (EOGS baseline)")
-        ->check(CLI::IsMember({"eogs"}))
+    app.add_option("--preset",
+                   options_.preset,
+                   "Training preset: eogspp (EOGS++: 3pan, opacity reset, early stopping, flow "
+                   "correction, at most 40000 iterations) or eogs (EOGS baseline, 5000)")
+        ->check(CLI::IsMember(train::PresetNames()))
         ->capture_default_str();
     app.add_option("--config", config_, "Training config JSON (schemas/train_config.schema.json)")
         ->check(CLI::ExistingFile);
@@ -78,7 +83,7 @@ class RunCommand : public Command {
   }
 
   int Run(const GlobalOptions& global) override {
-    train::TrainOptions train;  // preset eogs: the defaults
+    train::TrainOptions train = train::PresetOptions(options_.preset);
     if (!config_.empty()) train = train::ReadTrainConfig(config_, train);
     for (const std::string& s : sets_) train::ApplyTrainOverride(s, &train);
     if (mode_) train.mode = *mode_;
@@ -129,7 +134,7 @@ class RunCommand : public Command {
  private:
   workflow::RunOptions options_ = [] {
     workflow::RunOptions o;
-    o.preset = "eogs";
+    o.preset = "eogspp";
     return o;
   }();
   std::string config_;

@@ -295,6 +295,9 @@ TrainReport RunIterations(const TrainingScene& scene,
     settings.background.resize(d);
     for (int c = 0; c < d; ++c) settings.background[c] = static_cast<float>(state->rng.Uniform());
     settings.background_altitude_m = static_cast<float>(scene.min_altitude_m);
+    // The shadow map reads only the sun render's altitude (METHOD §3.5).
+    splat::RenderSettings sun_settings = settings;
+    sun_settings.altitude_only = true;
     const bool shadows = it > options.shadow_start_iteration;
     const bool consistency = it > options.consistency_start_iteration;
     double delta_u = 0, delta_v = 0;
@@ -312,7 +315,7 @@ TrainReport RunIterations(const TrainingScene& scene,
     splat::RenderOutput sun;
     if (shadows) {
       t0 = Clock::now();
-      sun = splat::RasterizeForward(model, sun_camera, settings, &sun_state);
+      sun = splat::RasterizeForward(model, sun_camera, sun_settings, &sun_state);
       t.sun_forward = MsSince(t0);
     }
     const camera::AffineCamera perturbed_camera = PerturbedCamera(view_camera, delta_u, delta_v);
@@ -447,7 +450,7 @@ TrainReport RunIterations(const TrainingScene& scene,
       t0 = Clock::now();
       splat::RasterizeBackward(model,
                                sun_camera,
-                               settings,
+                               sun_settings,
                                sun_state,
                                sun_grads,
                                &grads,

@@ -2,6 +2,7 @@
 
 #include "workflow/run_state.h"
 
+#include "dsm/fused_products.h"
 #include "dsm/render_products.h"
 #include "eval/eval_report.h"
 #include "io/raster_io.h"
@@ -32,13 +33,17 @@ using json = nlohmann::json;
 
 constexpr const char* kSceneFile = "scene.json";
 constexpr const char* kTrainDir = "train";
+constexpr const char* kDsmFile = "dsm.tif";  // TSDF DSM, the main product
 constexpr const char* kNadirDsmFile = "dsm_nadir.tif";
+constexpr const char* kMeshPlyFile = "mesh.ply";
+constexpr const char* kMeshGlbFile = "mesh.glb";
 constexpr const char* kOrthoFile = "ortho.tif";
 constexpr const char* kEvalDir = "eval";
 constexpr const char* kReportFile = "run_report.json";
 
 // Share of the whole run's progress bar per stage.
-constexpr double kPrepareShare = 0.05, kTrainShare = 0.80, kDsmShare = 0.05, kOrthoShare = 0.03;
+constexpr double kPrepareShare = 0.05, kTrainShare = 0.75, kDsmShare = 0.07, kMeshShare = 0.06,
+                 kOrthoShare = 0.02;
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -107,12 +112,13 @@ class Runner {
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<std::string> inputs = ExpandInputs(options_.inputs);
     const bool from_manifest = inputs.size() == 1 && IsSceneManifestFile(inputs[0]);
-    stage_count_ = options_.truth_path.empty() ? 4 : 5;
+    stage_count_ = options_.truth_path.empty() ? 5 : 6;
 
     const std::string scene_path = from_manifest ? inputs[0] : (out_ / kSceneFile).string();
     Prepare(inputs, from_manifest, scene_path);
     Train(scene_path);
     Dsm();
+    Mesh();
     Ortho();
     if (!options_.truth_path.empty()) Evaluate();
     result_.wall_s = SecondsSince(t0);
@@ -245,29 +251,92 @@ class Runner {
     Finish(resume ? "resumed" : "ran");
   }
 
+  // The TSDF DSM (METHOD §8, the main product) and the nadir DSM (§7.1) on the same grid.
   void Dsm() {
-    json identity = {{"method", options_.dsm.method}, {"cell_size_m", options_.dsm.cell_size_m}};
+    json identity = {{"cell_size_m", options_.dsm.cell_size_m},
+                     {"voxel_m", options_.dsm.fusion.tsdf.voxel_m},
+                     {"priors", options_.dsm.fusion.tsdf.apply_priors}};
     if (options_.dsm.bounds_m) identity["bounds_m"] = *options_.dsm.bounds_m;
     const double begin = kPrepareShare + kTrainShare;
     if (!Begin("dsm", identity.dump())) return Skipped(kDsmShare);
     const train::TrainedRun& run = LoadedRun();
-    const dsm::DsmProduct product = dsm::MakeDsm(
-        run, options_.dsm, util::SubProgress(callbacks_.progress, begin, begin + kDsmShare));
-    dsm::WriteDsm(product, (out_ / kNadirDsmFile).string());
-    current_.products = {
-        {"dsm", kNadirDsmFile, "nadir DSM, Float32 COG, metres above the WGS 84 ellipsoid"},
-        {"dsm_sidecar", std::string(kNadirDsmFile) + ".json", "DSM provenance"}};
-    char detail[160];
-    std::snprintf(detail,
-                  sizeof detail,
-                  "%dx%d cells at %.3g m (EPSG:%d), %ld valid",
-                  product.grid.width,
-                  product.grid.height,
-                  product.grid.cell_size_m,
-                  product.epsg,
-                  product.num_valid_cells);
+    current_.products.clear();
+    std::string detail;
+    for (const auto& [method, file] :
+         {std::pair{"tsdf", kDsmFile}, std::pair{"nadir", kNadirDsmFile}}) {
+      dsm::DsmOptions dsm_options = options_.dsm;
+      dsm_options.method = method;
+      const double from = std::string(method) == "tsdf" ? begin : begin + 0.8 * kDsmShare;
+      const double to = std::string(method) == "tsdf" ? begin + 0.8 * kDsmShare : begin + kDsmShare;
+      const dsm::DsmProduct product =
+          dsm::MakeDsm(run, dsm_options, util::SubProgress(callbacks_.progress, from, to));
+      dsm::WriteDsm(product, (out_ / file).string());
+      const std::string what = std::string(method) == "tsdf"
+                                   ? "TSDF DSM (fusion of the training views' altitude maps)"
+                                   : "nadir DSM (nadir render of the model)";
+      current_.products.push_back(
+          {"dsm", file, what + ", Float32 COG, metres above the WGS 84 ellipsoid"});
+      current_.products.push_back({"dsm_sidecar", std::string(file) + ".json", "DSM provenance"});
+      if (product.confidence) {
+        current_.products.push_back({"dsm_confidence",
+                                     fs::path(dsm::ConfidencePathFor(file)).generic_string(),
+                                     "fused weight per DSM cell"});
+      }
+      char line[160];
+      std::snprintf(line,
+                    sizeof line,
+                    "%s%s %dx%d at %.3g m (EPSG:%d), %ld valid",
+                    detail.empty() ? "" : "; ",
+                    method,
+                    product.grid.width,
+                    product.grid.height,
+                    product.grid.cell_size_m,
+                    product.epsg,
+                    product.num_valid_cells);
+      detail += line;
+    }
     current_.detail = detail;
     Finish("ran");
+  }
+
+  // The cleaned mesh of the fused surface, as binary PLY (UTM doubles) and glTF binary.
+  void Mesh() {
+    const dsm::MeshOptions mesh_options = MeshOptionsFor(options_.dsm.fusion);
+    const json identity = {{"voxel_m", mesh_options.fusion.tsdf.voxel_m},
+                           {"min_component_faces", mesh_options.fusion.cleanup.min_component_faces},
+                           {"max_hole_area_m2", mesh_options.fusion.cleanup.max_hole_area_m2}};
+    const double begin = kPrepareShare + kTrainShare + kDsmShare;
+    if (!Begin("mesh", identity.dump())) return Skipped(kMeshShare);
+    const dsm::MeshProduct product =
+        dsm::MakeMesh(LoadedRun(),
+                      mesh_options,
+                      util::SubProgress(callbacks_.progress, begin, begin + kMeshShare));
+    current_.products.clear();
+    for (const char* file : {kMeshPlyFile, kMeshGlbFile}) {
+      dsm::WriteMesh(product, (out_ / file).string());
+      current_.products.push_back({std::string("mesh_") + dsm::MeshFormatForPath(file),
+                                   file,
+                                   std::string("cleaned surface mesh (") +
+                                       (std::string(file) == kMeshPlyFile
+                                            ? "binary PLY, UTM double coordinates"
+                                            : "glTF binary, relative to the UTM origin in its "
+                                              "sidecar") +
+                                       ")"});
+      current_.products.push_back(
+          {"mesh_sidecar", std::string(file) + ".json", "mesh origin, EPSG and cleanup report"});
+    }
+    const mesh::MeshCleanupReport& c = product.fusion.cleanup;
+    current_.detail = std::to_string(c.output_faces) + " faces, " +
+                      std::to_string(c.components_removed) + " floating components removed, " +
+                      std::to_string(c.holes_before.count) + " -> " +
+                      std::to_string(c.holes_after.count) + " holes";
+    Finish("ran");
+  }
+
+  static dsm::MeshOptions MeshOptionsFor(const dsm::FusionOptions& fusion) {
+    dsm::MeshOptions o;
+    o.fusion = fusion;
+    return o;
   }
 
   void Ortho() {
@@ -275,7 +344,7 @@ class Runner {
     const train::TrainedRun& run = LoadedRun();
     const dsm::RenderedRunView view = dsm::RenderRunView(run, dsm::kNadirViewName);
     const io::GeoRaster image = dsm::ProductRaster(view, "image");
-    const io::GeoRaster dsm_raster = io::ReadGeoRaster((out_ / kNadirDsmFile).string());
+    const io::GeoRaster dsm_raster = io::ReadGeoRaster((out_ / kDsmFile).string());
     io::GeoRaster ortho = io::WarpToGrid(image, io::GridOf(dsm_raster), io::Resampling::kBilinear);
     ortho.band_descriptions = image.band_descriptions;
     ortho.band_units = image.band_units;
@@ -288,7 +357,8 @@ class Runner {
     current_.detail = std::to_string(ortho.width()) + "x" + std::to_string(ortho.height()) +
                       " cells, " + std::to_string(ortho.bands()) + " bands";
     Finish("ran");
-    callbacks_.progress(kPrepareShare + kTrainShare + kDsmShare + kOrthoShare, "ortho");
+    callbacks_.progress(kPrepareShare + kTrainShare + kDsmShare + kMeshShare + kOrthoShare,
+                        "ortho");
   }
 
   void Evaluate() {
@@ -308,40 +378,49 @@ class Runner {
       return Skipped(0);
     }
     fs::create_directories(out_ / kEvalDir);
-    eval::EvalInputs inputs;
-    inputs.prediction_path = (out_ / kNadirDsmFile).string();
-    inputs.truth_path = options_.truth_path;
-    inputs.classification_path = options_.classification_path;
-    inputs.mask_path = options_.mask_path;
-    inputs.truth_crs = options_.truth_crs;
-    if (inputs.truth_crs.empty() && io::ReadGeoRaster(options_.truth_path).crs_wkt.empty()) {
-      inputs.truth_crs = "EPSG:" + std::to_string(LoadedRun().manifest->frame.epsg);
+    current_.products.clear();
+    std::string detail;
+    for (const char* dsm_file : {kDsmFile, kNadirDsmFile}) {
+      eval::EvalInputs inputs;
+      inputs.prediction_path = (out_ / dsm_file).string();
+      inputs.truth_path = options_.truth_path;
+      inputs.classification_path = options_.classification_path;
+      inputs.mask_path = options_.mask_path;
+      inputs.truth_crs = options_.truth_crs;
+      if (inputs.truth_crs.empty() && io::ReadGeoRaster(options_.truth_path).crs_wkt.empty()) {
+        inputs.truth_crs = "EPSG:" + std::to_string(LoadedRun().manifest->frame.epsg);
+      }
+      const eval::EvalReport report = eval::EvaluateDsm(inputs, options_.eval);
+      const std::string stem = fs::path(dsm_file).stem().string();
+      const std::string report_file = std::string(kEvalDir) + "/" + stem + "_report.json";
+      const std::string error_file = std::string(kEvalDir) + "/" + stem + "_error.tif";
+      eval::WriteEvalReport((out_ / report_file).string(), report);
+      io::WriteGeoRaster((out_ / error_file).string(), eval::ErrorMapRaster(report));
+      current_.products.push_back(
+          {"eval_report", report_file, "accuracy report of " + std::string(dsm_file)});
+      current_.products.push_back(
+          {"error_map",
+           error_file,
+           "signed error of " + std::string(dsm_file) + " (registered DSM - truth), metres"});
+      const eval::DsmScore& headline = report.headline();
+      result_.scores.push_back({dsm_file,
+                                headline.errors.mae_m,
+                                headline.errors.rmse_m,
+                                headline.errors.nmad_m,
+                                headline.completeness,
+                                headline.name});
+      char line[160];
+      std::snprintf(line,
+                    sizeof line,
+                    "%s%s: MAE %.3f m, RMSE %.3f m, completeness %.4f (%s)",
+                    detail.empty() ? "" : "; ",
+                    dsm_file,
+                    headline.errors.mae_m,
+                    headline.errors.rmse_m,
+                    headline.completeness,
+                    headline.name.c_str());
+      detail += line;
     }
-    const eval::EvalReport report = eval::EvaluateDsm(inputs, options_.eval);
-    const std::string stem = fs::path(kNadirDsmFile).stem().string();
-    const std::string report_file = std::string(kEvalDir) + "/" + stem + "_report.json";
-    const std::string error_file = std::string(kEvalDir) + "/" + stem + "_error.tif";
-    eval::WriteEvalReport((out_ / report_file).string(), report);
-    io::WriteGeoRaster((out_ / error_file).string(), eval::ErrorMapRaster(report));
-    current_.products = {
-        {"eval_report", report_file, "accuracy report of " + std::string(kNadirDsmFile)},
-        {"error_map", error_file, "signed error (registered DSM - truth), metres"}};
-    const eval::DsmScore& headline = report.headline();
-    result_.scores.push_back({kNadirDsmFile,
-                              headline.errors.mae_m,
-                              headline.errors.rmse_m,
-                              headline.errors.nmad_m,
-                              headline.completeness,
-                              headline.name});
-    char detail[160];
-    std::snprintf(detail,
-                  sizeof detail,
-                  "%s: MAE %.3f m, RMSE %.3f m, completeness %.4f (%s)",
-                  kNadirDsmFile,
-                  headline.errors.mae_m,
-                  headline.errors.rmse_m,
-                  headline.completeness,
-                  headline.name.c_str());
     current_.detail = detail;
     Finish("ran");
   }
@@ -355,7 +434,11 @@ class Runner {
     const json& score = doc["scores"][name];
     const json& metrics = score["metrics"];
     auto number = [](const json& v) { return v.is_number() ? v.get<double>() : 0.0; };
-    result_.scores.push_back({kNadirDsmFile,
+    const std::string dsm_file =
+        doc.contains("prediction") && doc["prediction"].contains("path")
+            ? fs::path(doc["prediction"]["path"].get<std::string>()).filename().string()
+            : std::string(kDsmFile);
+    result_.scores.push_back({dsm_file,
                               number(metrics["mae_m"]),
                               number(metrics["rmse_m"]),
                               number(metrics["nmad_m"]),

@@ -1,9 +1,11 @@
-// `eogs run`: the main job, as a sequence of stages writing into one output folder OUT:
-//   prepare  OUT/scene.json                 scene manifest (skipped when the input is one)
-//   train    OUT/train/                     the trained run (checkpointed; resumes when
-//   interrupted) dsm      OUT/dsm_nadir.tif (+ .json)    nadir DSM, METHOD §7.1 ortho OUT/ortho.tif
-//   nadir colour render on the DSM grid eval     OUT/eval/<dsm>_report.json, <dsm>_error.tif   only
-//   with a truth DSM
+// `eogs run`: the main job, as a sequence of stages writing into one output folder OUT.
+// - prepare: OUT/scene.json, the scene manifest (not applicable when the input is one).
+// - train: OUT/train/, the trained run (checkpointed; resumes when interrupted).
+// - dsm: OUT/dsm.tif, the TSDF DSM (METHOD §8; + .json sidecar, _confidence.tif), and
+//   OUT/dsm_nadir.tif, the nadir DSM (§7.1), on the same grid.
+// - mesh: OUT/mesh.ply and OUT/mesh.glb (+ .json sidecars), the CGAL-cleaned fused surface.
+// - ortho: OUT/ortho.tif, the nadir colour render on the DSM grid.
+// - eval (with a truth DSM): OUT/eval/<dsm>_report.json and <dsm>_error.tif for both DSMs.
 // Resumable: OUT/run_state.json records, per stage, a fingerprint of what the stage depends on
 // (its options, its inputs' paths, sizes and modification times, and the earlier stages) and the
 // products it wrote. A stage whose record matches and whose products all exist is skipped; any
@@ -58,7 +60,7 @@ struct Product {
 };
 
 struct StageResult {
-  std::string name;    // prepare, train, dsm, ortho, eval
+  std::string name;    // prepare, train, dsm, mesh, ortho, eval
   std::string status;  // "ran", "resumed", "skipped" (up to date), "not_applicable"
   double wall_s = 0;
   std::vector<Product> products;

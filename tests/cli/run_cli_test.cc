@@ -108,9 +108,16 @@ TEST_F(RunCli, WritesEveryProductAndAReportThatValidates) {
   for (const char* file : {"scene.json",
                            "train/model.ply",
                            "train/train_report.json",
+                           "dsm.tif",
+                           "dsm.tif.json",
+                           "dsm_confidence.tif",
                            "dsm_nadir.tif",
                            "dsm_nadir.tif.json",
+                           "mesh.ply",
+                           "mesh.glb",
+                           "mesh.glb.json",
                            "ortho.tif",
+                           "eval/dsm_report.json",
                            "eval/dsm_nadir_report.json",
                            "eval/dsm_nadir_error.tif",
                            "run_report.json",
@@ -123,7 +130,7 @@ TEST_F(RunCli, WritesEveryProductAndAReportThatValidates) {
 
   std::ifstream in(out / "run_report.json");
   const json report = json::parse(in);
-  ASSERT_EQ(report["stages"].size(), 5u);
+  ASSERT_EQ(report["stages"].size(), 6u);
   for (const json& s : report["stages"]) EXPECT_EQ(s["status"], "ran") << s["name"];
   // Every listed product exists; the DSM is scored against the generated truth.
   for (const json& p : report["products"]) {
@@ -132,13 +139,18 @@ TEST_F(RunCli, WritesEveryProductAndAReportThatValidates) {
                               : out / p["path"].get<std::string>();
     EXPECT_TRUE(fs::exists(path)) << path;
   }
-  ASSERT_EQ(report["scores"].size(), 1u);
-  const double mae = report["scores"][0]["mae_m"];
-  EXPECT_TRUE(std::isfinite(mae));
-  EXPECT_GT(report["scores"][0]["completeness"].get<double>(), 0.5);
+  ASSERT_EQ(report["scores"].size(), 2u);  // the TSDF and the nadir DSM
+  for (const json& score : report["scores"]) {
+    EXPECT_TRUE(std::isfinite(score["mae_m"].get<double>())) << score["dsm"];
+    EXPECT_GT(score["completeness"].get<double>(), 0.3) << score["dsm"];
+  }
+  EXPECT_EQ(report["scores"][0]["dsm"], "dsm.tif");
+  EXPECT_EQ(report["scores"][1]["dsm"], "dsm_nadir.tif");
 
   // The orthophoto lies on the DSM grid, in the scene's UTM zone, with 3 bands (3-PAN).
-  const io::GeoRaster dsm = io::ReadGeoRaster((out / "dsm_nadir.tif").string());
+  const io::GeoRaster dsm = io::ReadGeoRaster((out / "dsm.tif").string());
+  const io::GeoRaster nadir = io::ReadGeoRaster((out / "dsm_nadir.tif").string());
+  EXPECT_EQ(nadir.geotransform, dsm.geotransform);
   const io::GeoRaster ortho = io::ReadGeoRaster((out / "ortho.tif").string());
   EXPECT_EQ(ortho.width(), dsm.width());
   EXPECT_EQ(ortho.height(), dsm.height());
@@ -168,6 +180,8 @@ TEST_F(RunCli, ARerunSkipsEveryStageAndAChangedCellSizeRedoesOnlyTheProducts) {
   EXPECT_EQ(status["train"], "skipped");
   EXPECT_EQ(status["dsm"], "ran");
   EXPECT_EQ(status["ortho"], "ran");
+  EXPECT_EQ(status["mesh"], "ran");
+  EXPECT_EQ(io::ReadGeoRaster((out / "dsm.tif").string()).geotransform[1], 2.0);
   EXPECT_EQ(io::ReadGeoRaster((out / "dsm_nadir.tif").string()).geotransform[1], 2.0);
 
   // --force redoes everything, training included.

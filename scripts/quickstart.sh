@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the main job on the embedded default: a synthetic
-# WorldView-3-like scene (eogs synth) read back by eogs info and turned into a scene manifest by
-# eogs prepare; with ../shared/data present, also eogs prepare on JAX_068 and a peer DSM scored
-# against its LiDAR (eogs eval). Outputs go to quickstart_out/ (or $1).
+# Installs the dependencies, builds, and runs the main job (eogs run) on the embedded default, a
+# synthetic WorldView-3-like scene made by eogs synth; with ../shared/data present, also eogs
+# prepare on JAX_068 (raw RPCs) and a peer DSM scored against its LiDAR (eogs eval). Outputs go
+# to quickstart_out/ (or $1).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install_deps.sh"
@@ -11,12 +11,19 @@ eogs="${EOGS_BUILD_DIR:-$root/build}/apps/eogs"
 out="${1:-$root/quickstart_out}"
 mkdir -p "$out"
 
-# --overwrite: running the quickstart again replaces its outputs.
-"$eogs" synth -o "$out/synthetic_scene" --progress --overwrite
-"$eogs" info "$out"/synthetic_scene/images/*.ntf > "$out/synthetic_info.txt"
-"$eogs" info --json --overwrite -o "$out/synthetic_info.json" "$out"/synthetic_scene/images/*.ntf
-"$eogs" prepare "$out"/synthetic_scene/images/*.ntf -o "$out/synthetic_scene.json" --overwrite
-echo "wrote $out/synthetic_scene, $out/synthetic_info.{txt,json} and $out/synthetic_scene.json"
+# The embedded default: a synthetic WorldView-3-like scene (128 m at 1 m GSD, 8 dates, 11-bit PAN
+# NITFs with RPC00B and IMD sidecars, exact truth), then the main job on it: prepare, EOGS++
+# training (1500 iterations: minutes on 2 cores), TSDF and nadir DSMs, mesh (PLY + glb),
+# orthophoto and the accuracy report against the generated truth. --overwrite/--force: running
+# the quickstart again replaces its outputs.
+scene="$out/synthetic_scene"
+"$eogs" synth -o "$scene" --size-m 128 --gsd 1 --views 8 --seed 3 --progress --overwrite
+"$eogs" info "$scene"/images/*.ntf > "$out/synthetic_info.txt"
+"$eogs" run "$scene"/images/*.ntf -o "$out/synthetic_run" --preset eogspp --iterations 1500 \
+  --truth "$scene/truth/SYN_DSM.tif" --cls "$scene/truth/SYN_CLS.tif" \
+  --mask "$scene/truth/SYN_tree_mask.png" --progress --force
+echo "wrote $out/synthetic_run: dsm.tif, dsm_nadir.tif, mesh.ply, mesh.glb, ortho.tif," \
+  "eval/ and run_report.json"
 
 jax="$root/../shared/data/jax_068"
 if [[ -d "$jax" ]]; then

@@ -67,6 +67,7 @@ class DsmCommand : public Command {
     if (fused) options_.fusion = fusion_args_.Resolve();
     ProgressPrinter printer(global.progress && !global.quiet);
     const train::TrainedRun run = train::LoadTrainedRun(run_dir_);
+    if (fused) fusion_args_.ApplyShiftSource(run, &options_.fusion);
     const dsm::DsmProduct product = dsm::MakeDsm(run, options_, printer.Callback());
     dsm::WriteDsm(product, output_, write_options);
     if (!global.quiet) {

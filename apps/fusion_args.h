@@ -3,6 +3,7 @@
 #pragma once
 
 #include "dsm/dsm_product.h"
+#include "dsm/export_shifts.h"
 #include "dsm/view_altitude_maps.h"
 #include "util/error.h"
 
@@ -27,6 +28,13 @@ class FusionArgs {
                    shifts_path_,
                    "Per-view image shifts, JSON {\"VIEW\": [du_px, dv_px]}: observation(p) = "
                    "render(p + shift) (default: zero)");
+    app.add_option("--view-shifts",
+                   view_shifts_,
+                   "Where the views' shifts come from: auto (flow for a run trained with the flow "
+                   "correction, else none), none, flow (recomputed against the render, METHOD "
+                   "6.7) or training (the last shift of training); --shifts FILE overrides auto")
+        ->check(CLI::IsMember({"auto", "none", "flow", "training"}))
+        ->default_val("auto");
     app.add_option("--shift-mode",
                    shift_mode_,
                    "How shifts apply: warp (resample the altitude map, METHOD 6.7) or offset "
@@ -46,6 +54,13 @@ class FusionArgs {
                    c.simplify_edge_ratio,
                    "Edge-collapse simplification to this fraction of the edges (1 = off)")
         ->default_val(c.simplify_edge_ratio);
+  }
+
+  // Sets the shift source of `options` for `run` (after Resolve, once the run is loaded).
+  void ApplyShiftSource(const train::TrainedRun& run, dsm::FusionOptions* options) const {
+    if (!shifts_path_.empty() && view_shifts_ == "auto") return;  // the file's shifts
+    dsm::ConfigureExportShifts(
+        run, dsm::ExportShiftSourceFor(view_shifts_, run, "--view-shifts"), &options->views);
   }
 
   // The options after parsing (reads the shifts file). Throws ConfigError / InputError.
@@ -69,6 +84,7 @@ class FusionArgs {
   bool no_priors_ = false;
   std::string shifts_path_;
   std::string shift_mode_ = "warp";
+  std::string view_shifts_ = "auto";
 };
 
 }  // namespace eogs::app

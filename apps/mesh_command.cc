@@ -48,6 +48,7 @@ class MeshCommand : public Command {
     options.Check();
     ProgressPrinter printer(global.progress && !global.quiet);
     const train::TrainedRun run = train::LoadTrainedRun(run_dir_);
+    fusion_args_.ApplyShiftSource(run, &options.fusion);
     const dsm::MeshProduct product = dsm::MakeMesh(run, options, printer.Callback());
     dsm::WriteMesh(product, output_);
     if (!global.quiet) {

@@ -2,6 +2,7 @@
 
 #include "workflow/run_state.h"
 
+#include "dsm/export_shifts.h"
 #include "dsm/fused_products.h"
 #include "dsm/render_products.h"
 #include "eval/eval_report.h"
@@ -262,10 +263,15 @@ class Runner {
     const train::TrainedRun& run = LoadedRun();
     current_.products.clear();
     std::string detail;
+    // METHOD §6.7: a run trained with the flow correction fuses flow-shifted altitude maps.
+    dsm::FusionOptions fusion = options_.dsm.fusion;
+    dsm::ConfigureExportShifts(
+        run, dsm::ExportShiftSourceFor("auto", run, "view shifts"), &fusion.views);
     for (const auto& [method, file] :
          {std::pair{"tsdf", kDsmFile}, std::pair{"nadir", kNadirDsmFile}}) {
       dsm::DsmOptions dsm_options = options_.dsm;
       dsm_options.method = method;
+      dsm_options.fusion = fusion;
       const double from = std::string(method) == "tsdf" ? begin : begin + 0.8 * kDsmShare;
       const double to = std::string(method) == "tsdf" ? begin + 0.8 * kDsmShare : begin + kDsmShare;
       const dsm::DsmProduct product =
@@ -307,10 +313,12 @@ class Runner {
                            {"max_hole_area_m2", mesh_options.fusion.cleanup.max_hole_area_m2}};
     const double begin = kPrepareShare + kTrainShare + kDsmShare;
     if (!Begin("mesh", identity.dump())) return Skipped(kMeshShare);
-    const dsm::MeshProduct product =
-        dsm::MakeMesh(LoadedRun(),
-                      mesh_options,
-                      util::SubProgress(callbacks_.progress, begin, begin + kMeshShare));
+    dsm::MeshOptions shifted = mesh_options;
+    dsm::ConfigureExportShifts(LoadedRun(),
+                               dsm::ExportShiftSourceFor("auto", LoadedRun(), "view shifts"),
+                               &shifted.fusion.views);
+    const dsm::MeshProduct product = dsm::MakeMesh(
+        LoadedRun(), shifted, util::SubProgress(callbacks_.progress, begin, begin + kMeshShare));
     current_.products.clear();
     for (const char* file : {kMeshPlyFile, kMeshGlbFile}) {
       dsm::WriteMesh(product, (out_ / file).string());

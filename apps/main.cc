@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <malloc.h>
 #include <string>
 #include <vector>
 
@@ -81,8 +82,7 @@ int Main(int argc, char** argv) {
                   "Print GDAL-style progress (0...10...100 - done.) on stderr");
     sub->add_flag("--json-usage")->description("Print this command's arguments as JSON and exit");
     command->AddArgs(*sub);
-    // A command with its own --config (train: a config JSON) takes GDAL's only before its name.
-    if (sub->get_option_no_throw("--config") == nullptr) add_config(*sub);
+    add_config(*sub);
     sub->final_callback([&selected, c = command.get()] { selected = c; });
   }
 
@@ -142,6 +142,12 @@ int Main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed memory in the heap: training allocates and frees renders, gradient images and
+  // per-Gaussian buffers of many MB every iteration, and glibc would otherwise return them to the
+  // OS, so each iteration paid page faults on first touch (measured: SSIM on 800 × 800 × 3 went
+  // from 1.26 s to 0.26 s per forward+backward on this machine).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   try {
     return Main(argc, argv);
   } catch (...) {

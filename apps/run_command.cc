@@ -5,6 +5,7 @@
 #include "command.h"
 #include "commands.h"
 #include "progress_printer.h"
+#include "train_args.h"
 #include "workflow/run_pipeline.h"
 
 #include "train/train_options.h"
@@ -35,20 +36,7 @@ class RunCommand : public Command {
         ->required();
     app.add_option("-o,--output", options_.output_dir, "Output folder (created if missing)")
         ->required();
-    app.add_option("--preset",
-                   options_.preset,
-                   "Training preset: eogspp (EOGS++: 3pan, opacity reset, early stopping, flow "
-                   "correction, at most 40000 iterations) or eogs (EOGS baseline, 5000)")
-        ->check(CLI::IsMember(train::PresetNames()))
-        ->capture_default_str();
-    app.add_option("--config", config_, "Training config JSON (schemas/train_config.schema.json)")
-        ->check(CLI::ExistingFile);
-    app.add_option("--set", sets_, "Override one training option: --set train.iterations=500");
-    app.add_option("--mode", mode_, "Image mode")->check(CLI::IsMember({"rgb", "3pan", "pan1"}));
-    app.add_option("--iterations", iterations_, "Training iterations")->check(CLI::PositiveNumber);
-    app.add_option("--seed", seed_, "Random seed");
-    app.add_option("--threads", threads_, "Worker threads (0 = all)")
-        ->check(CLI::NonNegativeNumber);
+    train_args_.Add(app);
     app.add_option("--checkpoint-every",
                    options_.checkpoint_every,
                    "Training checkpoint interval, iterations (what an interruption can lose)")
@@ -83,15 +71,8 @@ class RunCommand : public Command {
   }
 
   int Run(const GlobalOptions& global) override {
-    train::TrainOptions train = train::PresetOptions(options_.preset);
-    if (!config_.empty()) train = train::ReadTrainConfig(config_, train);
-    for (const std::string& s : sets_) train::ApplyTrainOverride(s, &train);
-    if (mode_) train.mode = *mode_;
-    if (iterations_) train.iterations = *iterations_;
-    if (seed_) train.seed = *seed_;
-    if (threads_) train.threads = *threads_;
-    train.Check(config_.empty() ? "command line" : config_);
-    options_.train = train;
+    options_.train = train_args_.Resolve();
+    options_.preset = train_args_.preset();
     if (height_range_.size() == 2) {
       options_.prepare.height_range_m = {height_range_[0], height_range_[1]};
     }
@@ -132,17 +113,8 @@ class RunCommand : public Command {
   }
 
  private:
-  workflow::RunOptions options_ = [] {
-    workflow::RunOptions o;
-    o.preset = "eogspp";
-    return o;
-  }();
-  std::string config_;
-  std::vector<std::string> sets_;
-  std::optional<std::string> mode_;
-  std::optional<int> iterations_;
-  std::optional<std::uint64_t> seed_;
-  std::optional<int> threads_;
+  workflow::RunOptions options_;
+  TrainArgs train_args_{"eogspp"};
   std::vector<double> height_range_;
   bool no_pointing_correction_ = false;
 };

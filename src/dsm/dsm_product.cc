@@ -2,6 +2,7 @@
 
 #include "dsm/fused_products.h"
 #include "dsm/nadir_points.h"
+#include "dsm/run_manifest.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/version.h"
@@ -78,16 +79,7 @@ DsmProduct MakeDsm(const train::TrainedRun& run,
                    const DsmOptions& options,
                    const util::ProgressFn& progress) {
   options.Check();
-  const std::string report_path =
-      (std::filesystem::path(run.run_dir) / "train_report.json").string();
-  if (!run.manifest) {
-    throw InputError(
-        "dsm: the run's scene manifest " +
-        (run.scene_manifest_path.empty() ? std::string("is not recorded")
-                                         : "'" + run.scene_manifest_path + "' does not exist") +
-        "; expected the scene.json the run was trained on (scene_manifest) [" + report_path + "]");
-  }
-  const io::SceneManifest& manifest = *run.manifest;
+  const io::SceneManifest& manifest = RunManifest(run, "dsm");
   const camera::AffineCamera& nadir = manifest.nadir;
   if (nadir.width <= 0 || nadir.height <= 0) {
     throw InputError(

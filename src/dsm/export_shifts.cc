@@ -2,6 +2,7 @@
 
 #include "flow/image_shift.h"
 
+#include "dsm/run_manifest.h"
 #include "train/training_scene.h"
 #include "util/error.h"
 
@@ -36,15 +37,9 @@ void ConfigureExportShifts(const train::TrainedRun& run,
     }
     return;
   }
-  if (!run.manifest) {
-    throw InputError(
-        "dsm: the run records no scene manifest, so the observations for the flow "
-        "shift cannot be found; expected a run trained by 'eogs train' [" +
-        run.run_dir + "/train_report.json]");
-  }
   // The observations exactly as training saw them (same mode, scaling and PAN formula).
   auto scene = std::make_shared<const train::TrainingScene>(
-      train::LoadTrainingScene(*run.manifest, run.options));
+      train::LoadTrainingScene(RunManifest(run, "dsm"), run.options));
   flow::ShiftOptions options;
   if (run.options.flow_estimator != "none") {
     options.estimator = *flow::ShiftEstimatorFromName(run.options.flow_estimator);

@@ -1,5 +1,6 @@
 #include "dsm/render_products.h"
 
+#include "dsm/run_manifest.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -89,15 +90,7 @@ util::ImageF NorthUp(const util::ImageF& image,
 }  // namespace
 
 RenderedRunView RenderRunView(const train::TrainedRun& run, const std::string& view_name) {
-  const std::string report_path =
-      (std::filesystem::path(run.run_dir) / "train_report.json").string();
-  if (!run.manifest) {
-    throw InputError("render: the run's scene manifest '" + run.scene_manifest_path +
-                     "' is missing; expected the scene.json the run was trained on "
-                     "(scene_manifest) [" +
-                     report_path + "]");
-  }
-  const io::SceneManifest& manifest = *run.manifest;
+  const io::SceneManifest& manifest = RunManifest(run, "render");
   if (manifest.views.empty()) {
     throw InputError("render: the scene manifest has no view (views) [" + run.scene_manifest_path +
                      "]");

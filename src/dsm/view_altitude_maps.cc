@@ -1,5 +1,6 @@
 #include "dsm/view_altitude_maps.h"
 
+#include "dsm/run_manifest.h"
 #include "util/error.h"
 #include "util/parallel.h"
 
@@ -93,16 +94,7 @@ std::vector<ViewAltitudeMap> RenderViewAltitudeMaps(const train::TrainedRun& run
                                                     const ViewAltitudeOptions& options,
                                                     const util::ProgressFn& progress) {
   options.Check();
-  const std::string report_path =
-      (std::filesystem::path(run.run_dir) / "train_report.json").string();
-  if (!run.manifest) {
-    throw InputError(
-        "dsm: the run's scene manifest " +
-        (run.scene_manifest_path.empty() ? std::string("is not recorded")
-                                         : "'" + run.scene_manifest_path + "' does not exist") +
-        "; expected the scene.json the run was trained on (scene_manifest) [" + report_path + "]");
-  }
-  const io::SceneManifest& manifest = *run.manifest;
+  const io::SceneManifest& manifest = RunManifest(run, "dsm");
   if (run.view_names.empty()) {
     throw InputError("dsm: the run has no training view; expected at least one (views) [" +
                      (std::filesystem::path(run.run_dir) / "cameras.json").string() + "]");

@@ -25,8 +25,17 @@ namespace fs = std::filesystem;
 using testing::HasSubstr;
 using testing::Not;
 
-const std::vector<std::string> kCommands = {
-    "info", "prepare", "train", "render", "dsm", "eval", "synth", "bench", "version"};
+const std::vector<std::string> kCommands = {"run",
+                                            "info",
+                                            "prepare",
+                                            "train",
+                                            "render",
+                                            "dsm",
+                                            "mesh",
+                                            "eval",
+                                            "synth",
+                                            "bench",
+                                            "version"};
 // Commands that write files, with arguments that would be valid up to the inputs' content.
 const std::vector<std::string> kWritingCommands = {
     "info", "prepare", "render", "dsm", "eval", "synth"};
@@ -48,7 +57,6 @@ TEST(ConventionsCli, EveryCommandHasHelpWithTheSharedOptions) {
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_THAT(r.out, HasSubstr("eogs " + command)) << command;
     for (const char* option : {"--quiet", "--progress", "--config", "--json-usage"}) {
-      // train's --config is its config JSON; GDAL's goes before the command name there.
       EXPECT_THAT(r.out, HasSubstr(option)) << command << " --help lacks " << option;
     }
   }

@@ -116,7 +116,7 @@ TEST_F(TrainCli, BadConfigAndFlagsExitTwoNamingTheKey) {
   const fs::path cfg = tmp_ / "bad.json";
   std::ofstream(cfg) << R"({"schema_version": "1.0", "train": {"weight_opacty": 0.2}})";
   CommandResult r =
-      RunEogs({"train", scene_, "-o", (tmp_ / "x").string(), "--config", cfg.string()});
+      RunEogs({"train", scene_, "-o", (tmp_ / "x").string(), "--train-config", cfg.string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("'train.weight_opacty'"));
   EXPECT_THAT(r.err, HasSubstr(cfg.string()));

@@ -1,0 +1,65 @@
+// Command-line options of training, shared by `eogs train` and `eogs run`. Precedence:
+// --preset < --train-config < --set < explicit flags. (--config is GDAL's KEY VALUE, as in
+// every eogs command.)
+#pragma once
+
+#include "train/train_options.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace eogs::app {
+
+class TrainArgs {
+ public:
+  explicit TrainArgs(std::string default_preset) : preset_(std::move(default_preset)) {}
+
+  void Add(CLI::App& app) {
+    app.add_option("--preset",
+                   preset_,
+                   "Option preset: eogs (EOGS baseline, 5000 iterations) or eogspp (EOGS++: "
+                   "3pan, opacity reset, early stopping, flow correction, at most 40000 "
+                   "iterations)")
+        ->check(CLI::IsMember(train::PresetNames()))
+        ->capture_default_str();
+    app.add_option(
+           "--train-config", config_, "Training config JSON (schemas/train_config.schema.json)")
+        ->check(CLI::ExistingFile);
+    app.add_option("--set", sets_, "Override one option: --set train.iterations=500 (repeatable)");
+    app.add_option("--mode", mode_, "Image mode")->check(CLI::IsMember({"rgb", "3pan", "pan1"}));
+    app.add_option("--iterations", iterations_, "Total iterations")->check(CLI::PositiveNumber);
+    app.add_option("--seed", seed_, "Random seed");
+    app.add_option("--threads", threads_, "Worker threads (0 = all)")
+        ->check(CLI::NonNegativeNumber);
+  }
+
+  // The effective options. Throws ConfigError / InputError naming the option or the file.
+  train::TrainOptions Resolve() const {
+    train::TrainOptions options = train::PresetOptions(preset_);
+    if (!config_.empty()) options = train::ReadTrainConfig(config_, options);
+    for (const std::string& s : sets_) train::ApplyTrainOverride(s, &options);
+    if (mode_) options.mode = *mode_;
+    if (iterations_) options.iterations = *iterations_;
+    if (seed_) options.seed = *seed_;
+    if (threads_) options.threads = *threads_;
+    options.Check(config_.empty() ? "command line" : config_);
+    return options;
+  }
+
+  const std::string& preset() const { return preset_; }
+
+ private:
+  std::string preset_;
+  std::string config_;
+  std::vector<std::string> sets_;
+  std::optional<std::string> mode_;
+  std::optional<int> iterations_;
+  std::optional<std::uint64_t> seed_;
+  std::optional<int> threads_;
+};
+
+}  // namespace eogs::app

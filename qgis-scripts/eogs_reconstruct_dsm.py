@@ -21,6 +21,7 @@ from qgis.core import (  # noqa: E402
     QgsProcessingParameterEnum,
     QgsProcessingParameterFolderDestination,
     QgsProcessingParameterMultipleLayers,
+    QgsProcessingParameterNumber,
     QgsProcessingParameterRasterLayer,
 )
 
@@ -37,6 +38,7 @@ class EogsReconstructDsm(QgsProcessingAlgorithm):
     IMAGES = "IMAGES"
     PRESET = "PRESET"
     TRUTH = "TRUTH"
+    ITERATIONS = "ITERATIONS"
     OUTPUT = "OUTPUT"
 
     def name(self):
@@ -69,6 +71,9 @@ class EogsReconstructDsm(QgsProcessingAlgorithm):
             self.PRESET, "Method preset", options=PRESETS, defaultValue=0))
         self.addParameter(QgsProcessingParameterRasterLayer(
             self.TRUTH, "Truth DSM to evaluate against (optional)", optional=True))
+        self.addParameter(QgsProcessingParameterNumber(
+            self.ITERATIONS, "Training iterations (empty: the preset's)",
+            type=QgsProcessingParameterNumber.Integer, minValue=1, optional=True))
         self.addParameter(QgsProcessingParameterFolderDestination(self.OUTPUT, "Output folder"))
         self.addOutput(QgsProcessingOutputFile("RUN_REPORT", "Run report (JSON)"))
 
@@ -85,6 +90,9 @@ class EogsReconstructDsm(QgsProcessingAlgorithm):
         truth = self.parameterAsRasterLayer(parameters, self.TRUTH, context)
         if truth is not None:
             arguments += ["--truth", truth.source()]
+        if parameters.get(self.ITERATIONS) not in (None, ""):
+            arguments += ["--iterations",
+                          str(self.parameterAsInt(parameters, self.ITERATIONS, context))]
         common.run_eogs(arguments, feedback)
 
         report_path = os.path.join(folder, "run_report.json")

@@ -163,13 +163,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 # The QGIS Processing scripts (qgis-scripts/) in real QGIS, headless: registration,
-# processing.run of the evaluation on JAX_068, loaded and styled outputs, errors, cancel.
+# processing.run of the evaluation on JAX_068, loaded and styled outputs, errors, cancel; the
+# rendering and the main job (eogs run, shortened) on small synthetic scenes.
 # Skips (exit 77, saying why) without the JAX_068 data.
 add_test(NAME qgis/ProcessingScripts
   COMMAND ${EOGS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/qgis/qgis_processing_test.py
           --eogs $<TARGET_FILE:eogs> --source ${PROJECT_SOURCE_DIR} --data ${EOGS_DATA_DIR})
 set_tests_properties(qgis/ProcessingScripts PROPERTIES
-  LABELS qgis SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  LABELS qgis SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 # Benchmark (not a test): cost of the flow pointing correction at JAX_068 resolution.
 add_executable(eogs_flow_bench unit/flow/flow_bench.cc)
 target_link_libraries(eogs_flow_bench PRIVATE eogs_flow eogs_io GDAL::GDAL eogs_warnings)

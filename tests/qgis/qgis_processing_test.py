@@ -326,6 +326,88 @@ class EogsRenderScriptTest(unittest.TestCase):
         self.assertIn("SYN_001_PAN", message)
 
 
+class EogsReconstructScriptTest(unittest.TestCase):
+    """"Reconstruct DSM from satellite images" (eogs run: prepare, train, DSMs, mesh, ortho,
+    evaluation) on a small synthetic scene, shortened to a few training iterations, so that it
+    needs no data folder: the products exist, the DSMs load in UTM with the eogs styles, the
+    evaluation against the generated truth ran, and the tool's progress reaches QGIS."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory(prefix="eogs_qgis_reconstruct_")
+        cls.scene = os.path.join(cls.work.name, "scene")
+        # The quickstart's scene: 8 dates are what prepare needs for its tie points.
+        subprocess.run([ARGS.eogs, "synth", "-o", cls.scene, "--size-m", "128", "--gsd", "1",
+                        "--views", "8", "--seed", "3", "-q"], check=True)
+
+    @classmethod
+    def tearDownClass(cls):
+        from qgis.core import QgsProject
+        QgsProject.instance().clear()  # release the loaded layers before their folder goes
+        cls.work.cleanup()
+
+    def setUp(self):
+        from qgis.core import QgsProject
+        QgsProject.instance().clear()
+
+    def test_reconstruct_runs_the_main_job_and_loads_styled_products(self):
+        from qgis.core import QgsProject
+        folder = os.path.join(self.work.name, "out")
+        images = [os.path.join(self.scene, "images", "SYN_00{}_PAN.ntf".format(i))
+                  for i in range(1, 9)]
+        feedback = RecordingFeedback.make()
+        started = time.monotonic()
+        results = EogsProcessingScriptsTest.run_and_load(
+            "script:reconstruct_dsm",
+            {"IMAGES": images, "PRESET": 0, "ITERATIONS": 30,
+             "TRUTH": os.path.join(self.scene, "truth", "SYN_DSM.tif"), "OUTPUT": folder},
+            feedback)
+        TIMINGS["reconstruct_run_s"] = time.monotonic() - started
+        self.assertEqual(results["RUN_REPORT"], os.path.join(folder, "run_report.json"))
+        with open(results["RUN_REPORT"], encoding="utf-8") as stream:
+            report = json.load(stream)
+        kinds = {product["kind"] for product in report["products"]}
+        for kind in ("dsm", "mesh_ply", "mesh_glb", "orthophoto", "eval_report", "error_map"):
+            self.assertIn(kind, kinds)
+        with open(os.path.join(folder, "train", "train_report.json"), encoding="utf-8") as f:
+            self.assertEqual(json.load(f)["iterations"], 30)  # ITERATIONS reached the tool
+        with open(os.path.join(folder, "eval", "dsm_report.json"), encoding="utf-8") as f:
+            evaluation = json.load(f)
+        self.assertTrue(evaluation["prediction"]["path"].endswith("dsm.tif"))
+        self.assertEqual(evaluation["truth"]["crs"], "EPSG:32617")
+        self.assertGreater(evaluation["scores"]["without_mask"]["pixels"]["scored"], 10000)
+
+        values = feedback.progress_values
+        self.assertTrue(any(0 < v < 100 for v in values), values)
+        self.assertEqual(values, sorted(values))
+        self.assertEqual(values[-1], 100)
+
+        loaded = {}
+        for layer in QgsProject.instance().mapLayers().values():
+            loaded.setdefault(os.path.basename(layer.source().split("|")[0]), []).append(layer)
+        for name in ("dsm.tif", "dsm_nadir.tif"):
+            layers = loaded[name]
+            self.assertEqual(sorted(layer.renderer().type() for layer in layers),
+                             ["hillshade", "singlebandpseudocolor"], name)
+            for layer in layers:
+                self.assertTrue(layer.isValid(), name)
+                self.assertEqual(layer.crs().authid(), "EPSG:32617")  # synth's UTM zone
+                self.assertGreater(layer.extent().width(), 50.0)  # the 64 m scene, in metres
+        self.assertEqual([layer.renderer().type() for layer in loaded["dsm_error.tif"]],
+                         ["singlebandpseudocolor"])
+        self.assertIn("ortho.tif", loaded)
+
+    def test_one_image_raises(self):
+        from qgis.core import QgsProcessingException
+        with self.assertRaises(QgsProcessingException) as caught:
+            EogsProcessingScriptsTest.run_and_load(
+                "script:reconstruct_dsm",
+                {"IMAGES": [os.path.join(self.scene, "images", "SYN_001_PAN.ntf")],
+                 "OUTPUT": os.path.join(self.work.name, "one")},
+                RecordingFeedback.make())
+        self.assertIn("expected at least 2 views", str(caught.exception))
+
+
 def register_scripts():
     """As a user would: qgis-scripts/ as the Processing scripts folder, eogs from the
     environment (the QGIS setting stays unset)."""

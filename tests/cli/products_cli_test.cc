@@ -35,7 +35,8 @@ TEST(ProductsCli, TrainAndDsmDocumentsValidateAndTheDsmIsAValidCog) {
                                          "-q"});
   ASSERT_EQ(trained.exit_code, 0) << trained.err;
   for (const auto& [file, schema] : {std::pair{"train_report.json", "train_report.schema.json"},
-                                     std::pair{"cameras.json", "cameras.schema.json"}}) {
+                                     std::pair{"cameras.json", "cameras.schema.json"},
+                                     std::pair{"train_log.jsonl", "train_log.schema.json"}}) {
     const CommandResult valid = ValidateAgainstSchema(run / file, schema);
     EXPECT_EQ(valid.exit_code, 0) << file << ": " << valid.err;
   }

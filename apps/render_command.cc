@@ -3,6 +3,7 @@
 #include "command.h"
 #include "commands.h"
 #include "output_options.h"
+#include "progress_printer.h"
 
 #include "dsm/render_products.h"
 #include "io/raster_io.h"
@@ -60,8 +61,13 @@ class RenderCommand : public Command {
           "train' run (RUN_DIR=" +
           run_dir_ + ") [" + (fs::path(run_dir_) / "model.ply").string() + "]");
     }
+    // Progress: loading the run 0–20 %, rendering 20–60 %, writing the products 60–100 %.
+    ProgressPrinter printer(global.progress && !global.quiet);
+    printer.Update(0.0);
     const train::TrainedRun run = train::LoadTrainedRun(run_dir_);
+    printer.Update(0.2);
     const dsm::RenderedRunView view = dsm::RenderRunView(run, view_);
+    printer.Update(0.6);
     for (std::size_t i = 0; i < what_.size(); ++i) {
       const io::GeoRaster raster = dsm::ProductRaster(view, what_[i]);
       if (UsesPng(what_[i])) {
@@ -69,6 +75,7 @@ class RenderCommand : public Command {
       } else {
         io::WriteGeoRaster(paths[i], raster, write_options);
       }
+      printer.Update(0.6 + 0.4 * static_cast<double>(i + 1) / what_.size());
     }
     if (!global.quiet) {
       std::printf("rendered %s (%s, %s appearance) %dx%d\n",

@@ -103,8 +103,12 @@ TEST_F(DsmCli, RenderWritesEveryProduct) {
                                 "--what",
                                 "image,opacity",
                                 "--format",
-                                "PNG"});
+                                "PNG",
+                                "--progress"});
   ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_NE(p.err.find("0...10...20...30...40...50...60...70...80...90...100 - done."),
+            std::string::npos)
+      << p.err;
   EXPECT_TRUE(fs::exists(view + "_image.png"));
   EXPECT_TRUE(fs::exists(view + "_opacity.png"));
   EXPECT_FALSE(fs::exists(view + "_altitude.tif"));

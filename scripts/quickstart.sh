@@ -6,7 +6,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install_deps.sh"
-"$root/scripts/build.sh"
+"$root/scripts/build.sh" eogs  # the tool only; ./scripts/test.sh builds the tests
 eogs="${EOGS_BUILD_DIR:-$root/build}/apps/eogs"
 out="${1:-$root/quickstart_out}"
 mkdir -p "$out"

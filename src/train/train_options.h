@@ -1,7 +1,7 @@
 // Options of `eogs train` (METHOD §2–6). Defaults are the EOGS preset of the reference
 // (`baseogs`: 5000 iterations, no opacity reset, no early stopping, no optical flow) with two
 // measured deviations (README, "Where eogs differs from the reference"): translucency pruning
-// (opacity < 0.03 after iteration 300) and shadows and view consistency from iteration 500
+// (opacity < 0.1 after iteration 300) and shadows and view consistency from iteration 500
 // instead of 1000. They live only here; schemas/train_config.schema.json repeats them and a test
 // keeps the two equal.
 // PresetOptions("eogspp") is the EOGS++ preset (METHOD §5.2 `eogsplus`).
@@ -53,8 +53,8 @@ struct TrainOptions {
   // prune_translucent_below. Against the "fog" of translucent Gaussians (opacity ~0.01, the
   // initial value) that the per-view colour correction absorbs and that pulls the
   // non-normalised altitude render up: on JAX_068 (EOGS preset, rgb, 5000 iterations, with
-  // shadows from 500) nadir MAE 1.75 m against 5.41 m without either change.
-  double prune_translucent_below = 0.03;  // opacity, [0, 1); 0 = off (the reference)
+  // shadows from 500) nadir MAE 1.41 m at 0.1, 1.75 m at 0.03, 5.41 m without either change.
+  double prune_translucent_below = 0.1;  // opacity, [0, 1); 0 = off (the reference)
   int prune_translucent_after = 300;      // iterations, >= 0
 
   // ---- camera optimiser (METHOD §2.3–2.4), Adam over colour correction and γ ----

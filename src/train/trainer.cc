@@ -103,8 +103,7 @@ double PruneLogit(const TrainOptions& o, int it) {
   const int since_reset =
       o.opacity_reset_interval > 0 ? (it - 1) % o.opacity_reset_interval + 1 : it;
   if (since_reset <= o.prune_translucent_after) return o.prune_opacity_logit;
-  const double p = o.prune_translucent_below;
-  return std::max(o.prune_opacity_logit, std::log(p / (1 - p)));
+  return std::max(o.prune_opacity_logit, splat::Logit(o.prune_translucent_below));
 }
 
 // Removes Gaussians whose opacity logit is below the threshold, with their Adam state.

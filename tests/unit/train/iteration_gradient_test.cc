@@ -110,6 +110,7 @@ TEST(IterationGradient, MatchesFiniteDifferencesOfTheTotalLoss) {
   std::mt19937 rng(3);
   int checked = 0, skipped = 0;
   double worst = 0;
+  double sum_an = 0, sum_nn = 0;  // least-squares slope of analytic on numeric, normalised
   for (const Group& g : groups) {
     const std::vector<float>& a = analytic[g.group];
     const float group_max = *std::max_element(
@@ -138,18 +139,27 @@ TEST(IterationGradient, MatchesFiniteDifferencesOfTheTotalLoss) {
           {std::abs(half), std::abs(static_cast<double>(a[i])), 1e-2 * std::abs(group_max)});
       const double error = std::abs(a[i] - half) / denom;
       worst = std::max(worst, error);
-      // L1's kinks over many pixels and float renders leave a few percent of scatter (measured:
-      // ratios 0.96..1.04, no bias); a wrong sign, weight or missing render is far outside.
-      EXPECT_LE(error, 0.06) << g.name << "[" << i << "] analytic " << a[i] << " numeric " << half;
+      sum_an += a[i] / denom * (half / denom);
+      sum_nn += (half / denom) * (half / denom);
+      // L1's kinks over many pixels and float renders leave scatter on single parameters
+      // (measured: ratios 0.96..1.04 on most, up to 11 % on a small log-scale gradient, and
+      // which parameter depends on the machine's float rounding); a wrong sign, weight or a
+      // render left out is far outside (no sun backward: 0.65).
+      EXPECT_LE(error, 0.15) << g.name << "[" << i << "] analytic " << a[i] << " numeric " << half;
     }
   }
+  const double slope = sum_an / sum_nn;
   std::printf(
-      "[ iteration gradient ] %d parameters checked (worst relative error %.3f), %d skipped "
-      "(a boundary inside the step)\n",
+      "[ iteration gradient ] %d parameters checked (worst relative error %.3f, slope of analytic "
+      "on numeric %.4f), %d skipped (a boundary inside the step)\n",
       checked,
       worst,
+      slope,
       skipped);
   EXPECT_GE(checked, 30);
+  // No bias over all checked parameters: a term with a wrong weight shows here even when each
+  // parameter stays inside its scatter bound.
+  EXPECT_NEAR(slope, 1.0, 0.02);
 }
 
 }  // namespace

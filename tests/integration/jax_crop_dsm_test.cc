@@ -74,6 +74,11 @@ TEST(JaxCropDsm, NadirDsmBeatsAFlatPlaneAgainstTheLidar) {
   o.iterations = kIterations;
   o.shadow_start_iteration = 100;
   o.consistency_start_iteration = 100;
+  // The crop is a test of the fusion against the nadir DSM on one trained model, so its model
+  // keeps the pruning it was calibrated with: at the default 0.1 this 38 m crop ends with about
+  // 320 Gaussians (from 19 k) and TSDF and nadir DSMs tie within 0.02 m (2.68 / 2.66 m), while
+  // the full JAX_068 scene, where the default was measured, gains 0.34 m from it.
+  o.prune_translucent_below = 0.03;
   const train::TrainingScene scene =
       train::LoadTrainingScene(io::ReadSceneManifest(manifest_path), o);
   train::TrainControl control;

@@ -55,7 +55,7 @@ struct TrainOptions {
   // non-normalised altitude render up: on JAX_068 (EOGS preset, rgb, 5000 iterations, with
   // shadows from 500) nadir MAE 1.41 m at 0.1, 1.75 m at 0.03, 5.41 m without either change.
   double prune_translucent_below = 0.1;  // opacity, [0, 1); 0 = off (the reference)
-  int prune_translucent_after = 300;      // iterations, >= 0
+  int prune_translucent_after = 300;     // iterations, >= 0
 
   // ---- camera optimiser (METHOD §2.3–2.4), Adam over colour correction and γ ----
   double lr_camera = 0.01;

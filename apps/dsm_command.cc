@@ -50,6 +50,13 @@ class DsmCommand : public Command {
                    "YMAX (metres; the grid's top-left corner is XMIN YMAX; default: the extent "
                    "of the nadir points, origin on a multiple of the cell)")
         ->expected(4);
+    app.add_option("--nadir-samples",
+                   options_.nadir_samples_per_cell,
+                   "Method nadir: nadir render pixels per DSM cell along each axis, at least "
+                   "(the render is refined to that, never coarser than the scene's nadir "
+                   "raster); 0 = the scene's nadir raster as is (METHOD 7.1: the first image's "
+                   "size)")
+        ->default_val(2.0);
     raster_output_.AddTo(app, "the DSM");
     AddOverwriteFlag(app, &overwrite_);
     fusion_args_.Add(app, true);

@@ -58,7 +58,32 @@ void DsmOptions::Check() const {
     const auto& b = *bounds_m;
     GridFromBounds(b[0], b[1], b[2], b[3], cell_size_m);  // throws on a bad extent
   }
+  if (!(nadir_samples_per_cell >= 0) || !std::isfinite(nadir_samples_per_cell)) {
+    throw ConfigError(
+        "dsm: the nadir samples per cell must be a finite number >= 0 (--nadir-samples=" +
+        Num(nadir_samples_per_cell) + ")");
+  }
   if (method != "nadir") fusion.Check();
+}
+
+camera::AffineCamera NadirDsmCamera(const io::SceneManifest& manifest,
+                                    double cell_size_m,
+                                    double nadir_samples_per_cell) {
+  camera::AffineCamera nadir = manifest.nadir;
+  if (nadir_samples_per_cell <= 0) return nadir;
+  // The raster spans the normalised square [-1, 1]^2, i.e. 2s metres along each axis.
+  const double needed = std::ceil(2.0 * manifest.frame.scale_m * nadir_samples_per_cell /
+                                  cell_size_m - 1e-9);
+  constexpr double kMaxSide = 32768;  // a 1 G-pixel render is a mistake, not a request
+  if (needed > kMaxSide) {
+    throw ConfigError("dsm: the nadir render would need " + Num(needed) +
+                      " pixels per side; expected fewer nadir samples per cell or a larger cell "
+                      "(--nadir-samples=" + Num(nadir_samples_per_cell) + ", --cell-size=" +
+                      Num(cell_size_m) + ")");
+  }
+  nadir.width = std::max(nadir.width, static_cast<int>(needed));
+  nadir.height = std::max(nadir.height, static_cast<int>(needed));
+  return nadir;
 }
 
 DsmGrid DefaultDsmGrid(const io::SceneManifest& manifest, double cell_size_m) {
@@ -80,13 +105,16 @@ DsmProduct MakeDsm(const train::TrainedRun& run,
                    const util::ProgressFn& progress) {
   options.Check();
   const io::SceneManifest& manifest = RunManifest(run, "dsm");
-  const camera::AffineCamera& nadir = manifest.nadir;
-  if (nadir.width <= 0 || nadir.height <= 0) {
+  if (manifest.nadir.width <= 0 || manifest.nadir.height <= 0) {
     throw InputError(
         "dsm: the scene manifest has no nadir camera raster; expected a positive "
         "size (nadir.width=" +
-        std::to_string(nadir.width) + ") [" + run.scene_manifest_path + "]");
+        std::to_string(manifest.nadir.width) + ") [" + run.scene_manifest_path + "]");
   }
+  const camera::AffineCamera nadir =
+      options.method == "nadir"
+          ? NadirDsmCamera(manifest, options.cell_size_m, options.nadir_samples_per_cell)
+          : manifest.nadir;
   DsmProduct product;
   product.options = options;
   UtmFrame frame;
@@ -104,7 +132,7 @@ DsmProduct MakeDsm(const train::TrainedRun& run,
                                                      (*options.bounds_m)[2],
                                                      (*options.bounds_m)[3],
                                                      options.cell_size_m)
-                                    : GridForPoints(points, options.cell_size_m);
+                                    : DefaultDsmGrid(manifest, options.cell_size_m);
     FlattenResult flat = FlattenPoints(points, product.grid);
     product.num_points = static_cast<long>(points.size());
     product.num_points_used = flat.num_points_used;
@@ -221,6 +249,7 @@ std::string DsmProvenanceJson(const DsmProduct& p, const std::string& path) {
                        {"height", p.nadir_height},
                        {"pixel_x_m", p.nadir_pixel_x_m},
                        {"pixel_y_m", p.nadir_pixel_y_m},
+                       {"samples_per_cell", p.options.nadir_samples_per_cell},
                        {"background_altitude_m", p.background_altitude_m},
                        {"pixel_convention", "centres at (2i+1)/W-1"}};
   j["rasterisation"] = {{"rule", "plyflatten radius 1, sigma infinite: mean of 3x3 contributions"},

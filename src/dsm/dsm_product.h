@@ -12,6 +12,7 @@
 // plus a companion confidence raster (fused TSDF weight per cell) named in the sidecar.
 #pragma once
 
+#include "camera/affine_camera.h"
 #include "dsm/flatten.h"
 #include "dsm/view_altitude_maps.h"
 #include "fusion/tsdf_volume.h"
@@ -72,6 +73,13 @@ struct DsmOptions {
   // User grid (UTM metres of the scene's zone, gdalwarp -te order: x_min y_min x_max y_max);
   // unset: the plyflatten grid of all points.
   std::optional<std::array<double, 4>> bounds_m;
+  // Method "nadir": the render's raster is refined until each axis has at least this many
+  // pixels per DSM cell (a ground pixel <= cell / samples), never coarser than the manifest's
+  // raster. 0 = the manifest's raster as is (the reference, METHOD §7.1: the first image's size
+  // over 2s x 2s, 0.56 x 0.61 m on JAX_068 but 1.9 m on a 1 m GSD scene, where a third of the
+  // 0.5 m cells then receive no point). 2 by measurement: JAX_068 rgb nadir MAE 1.409 (0) ->
+  // 1.413 (1) -> 1.361 m (2) -> 1.354 (3); the synthetic quickstart scene 2.34 -> 2.04 m.
+  double nadir_samples_per_cell = 2.0;
   FusionOptions fusion;  // methods "tsdf" and "mesh"
 
   void Check() const;  // throws ConfigError naming the option
@@ -100,6 +108,13 @@ struct DsmProduct {
   std::optional<io::GeoRaster> confidence;
   std::optional<FusionRecord> fusion;
 };
+
+// The camera of the nadir DSM: manifest.nadir with its raster refined as
+// DsmOptions::nadir_samples_per_cell says (the mapping A, b is unchanged, the grid of normalised
+// pixel centres only gets denser).
+camera::AffineCamera NadirDsmCamera(const io::SceneManifest& manifest,
+                                    double cell_size_m,
+                                    double nadir_samples_per_cell);
 
 // Builds the DSM of `run` with options.method. Needs the run's scene manifest (for the nadir
 // camera, the frame and the UTM zone): throws InputError naming train_report.json when it is not

@@ -255,6 +255,7 @@ class Runner {
   // The TSDF DSM (METHOD §8, the main product) and the nadir DSM (§7.1) on the same grid.
   void Dsm() {
     json identity = {{"cell_size_m", options_.dsm.cell_size_m},
+                     {"nadir_samples_per_cell", options_.dsm.nadir_samples_per_cell},
                      {"voxel_m", options_.dsm.fusion.tsdf.voxel_m},
                      {"priors", options_.dsm.fusion.tsdf.apply_priors}};
     if (options_.dsm.bounds_m) identity["bounds_m"] = *options_.dsm.bounds_m;

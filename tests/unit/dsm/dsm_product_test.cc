@@ -60,9 +60,11 @@ class DsmProductTest : public ::testing::Test {
   test::TempDir dir_;
 };
 
-TEST_F(DsmProductTest, EmptyModelGivesTheBackgroundAltitudeOverTheNadirFootprint) {
+TEST_F(DsmProductTest, ReferenceNadirRasterLeavesCellsEmptyWhereItsPixelsAreCoarse) {
   const train::TrainedRun run = MakeRun(dir_.path().string(), 128, 64);
-  const DsmProduct p = MakeDsm(run, DsmOptions{});
+  DsmOptions reference;
+  reference.nadir_samples_per_cell = 0;  // the scene's nadir raster as is (METHOD §7.1)
+  const DsmProduct p = MakeDsm(run, reference);
   // Nadir columns (northing) are 1 m, rows (easting) 2 m: point centres at E0 − 63 .. E0 + 63,
   // N0 − 63.5 .. N0 + 63.5.
   EXPECT_DOUBLE_EQ(p.grid.x_min_m, 435037.0);
@@ -83,6 +85,42 @@ TEST_F(DsmProductTest, EmptyModelGivesTheBackgroundAltitudeOverTheNadirFootprint
   // 2 m row spacing with 1.5 m blocks leaves every fourth column of cells empty.
   EXPECT_GT(nan_cells, 0);
   EXPECT_EQ(p.num_valid_cells + nan_cells, 253L * 255);
+}
+
+TEST_F(DsmProductTest, DefaultNadirRenderHasTwoSamplesPerCellAndFillsTheSameGrid) {
+  const train::TrainedRun run = MakeRun(dir_.path().string(), 128, 64);
+  const DsmProduct p = MakeDsm(run, DsmOptions{});
+  // 2s = 128 m at 2 samples per 0.5 m cell: 512 pixels per side, 0.25 m on the ground.
+  EXPECT_EQ(p.nadir_width, 512);
+  EXPECT_EQ(p.nadir_height, 512);
+  EXPECT_DOUBLE_EQ(p.nadir_pixel_x_m, 0.25);
+  EXPECT_DOUBLE_EQ(p.nadir_pixel_y_m, 0.25);
+  EXPECT_EQ(p.num_points, 512L * 512);
+  // The grid is the reference raster's (the product does not move with the sampling).
+  EXPECT_DOUBLE_EQ(p.grid.x_min_m, 435037.0);
+  EXPECT_DOUBLE_EQ(p.grid.y_max_m, 3354263.5);
+  EXPECT_EQ(p.grid.width, 253);
+  EXPECT_EQ(p.grid.height, 255);
+  EXPECT_EQ(p.num_valid_cells, 253L * 255);
+  for (float v : p.raster.data.data()) ASSERT_FLOAT_EQ(v, static_cast<float>(kMinAltitudeM));
+}
+
+TEST(NadirDsmCamera, RefinesTheRasterButNeverCoarsensIt) {
+  io::SceneManifest m;
+  m.frame.scale_m = 100.0;
+  m.nadir = camera::NadirCamera(camera::SceneFrame{}, 300, 700);
+  const camera::AffineCamera fine = NadirDsmCamera(m, 0.5, 2.0);  // 200 m at 0.25 m: 800 px
+  EXPECT_EQ(fine.width, 800);
+  EXPECT_EQ(fine.height, 800);
+  EXPECT_TRUE(fine.A.isApprox(m.nadir.A));
+  EXPECT_TRUE(fine.b.isApprox(m.nadir.b));
+  const camera::AffineCamera coarse = NadirDsmCamera(m, 1.0, 1.0);  // 200 px asked for
+  EXPECT_EQ(coarse.width, 300);
+  EXPECT_EQ(coarse.height, 700);
+  const camera::AffineCamera reference = NadirDsmCamera(m, 0.01, 0.0);
+  EXPECT_EQ(reference.width, 300);
+  EXPECT_EQ(reference.height, 700);
+  EXPECT_THROW(NadirDsmCamera(m, 0.001, 1000.0), ConfigError);  // 2e8 px per side
 }
 
 TEST_F(DsmProductTest, GeoTiffConventionsAndSidecarSchema) {
@@ -143,6 +181,9 @@ TEST_F(DsmProductTest, BoundsOutsideTheSceneAndBadOptionsAreRejected) {
   DsmOptions m;
   m.method = "lidar";
   EXPECT_THROW(MakeDsm(run, m), ConfigError);
+  DsmOptions negative;
+  negative.nadir_samples_per_cell = -1;
+  EXPECT_THROW(MakeDsm(run, negative), ConfigError);
   train::TrainedRun no_manifest = run;
   no_manifest.manifest.reset();
   try {

@@ -74,6 +74,7 @@ const std::vector<Field>& Fields() {
       {"consistency_tolerance_m", &TrainOptions::consistency_tolerance_m},
       {"opacity_reset_interval", &TrainOptions::opacity_reset_interval},
       {"opacity_reset_value", &TrainOptions::opacity_reset_value},
+      {"opacity_reset_after_shadows", &TrainOptions::opacity_reset_after_shadows},
       {"early_stop_patience", &TrainOptions::early_stop_patience},
       {"early_stop_check_every", &TrainOptions::early_stop_check_every},
       {"flow_estimator", &TrainOptions::flow_estimator},
@@ -235,6 +236,11 @@ void TrainOptions::Check(const std::string& source) const {
   Require(
       consistency_tolerance_m > 0, "consistency_tolerance_m", "> 0", consistency_tolerance_m, s);
   Require(opacity_reset_interval >= 0, "opacity_reset_interval", ">= 0", opacity_reset_interval, s);
+  Require(opacity_reset_after_shadows >= 0,
+          "opacity_reset_after_shadows",
+          ">= 0",
+          opacity_reset_after_shadows,
+          s);
   Require(opacity_reset_value > 0 && opacity_reset_value < 1,
           "opacity_reset_value",
           "in (0, 1)",

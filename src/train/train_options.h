@@ -90,6 +90,10 @@ struct TrainOptions {
   // zeroed. 0 = never (EOGS); 3000 in EOGS++.
   int opacity_reset_interval = 0;
   double opacity_reset_value = 0.01;  // (0, 1); the code's 0.01, the paper's text says 0.05
+  // One more reset, this many iterations after the shadows start (at shadow_start_iteration +
+  // this, never the last iteration), so that the surface re-forms under the shadow model instead
+  // of keeping what it grew to explain shadows without it. 0 = none (the reference).
+  int opacity_reset_after_shadows = 0;
 
   // ---- early stopping (METHOD §5.5) ----
   // Every early_stop_check_every iterations, the mean photometric loss since the previous check

@@ -94,15 +94,30 @@ int PopView(TrainState* state, int num_views) {
   return view;
 }
 
+// Whether the opacities are reset after the optimiser step of iteration `it` (not the last).
+bool IsOpacityResetIteration(const TrainOptions& o, int it) {
+  if (o.opacity_reset_interval > 0 && it % o.opacity_reset_interval == 0) return true;
+  return o.opacity_reset_after_shadows > 0 &&
+         it == o.shadow_start_iteration + o.opacity_reset_after_shadows;
+}
+
+// The last opacity reset strictly before iteration `it`, 0 = none.
+int LastOpacityResetBefore(const TrainOptions& o, int it) {
+  int last = o.opacity_reset_interval > 0
+                 ? (it - 1) / o.opacity_reset_interval * o.opacity_reset_interval
+                 : 0;
+  const int after_shadows = o.shadow_start_iteration + o.opacity_reset_after_shadows;
+  if (o.opacity_reset_after_shadows > 0 && after_shadows < it) last = std::max(last, after_shadows);
+  return last;
+}
+
 // The pruning threshold (an opacity logit) after iteration `it`: prune_opacity_logit, raised to
 // the logit of prune_translucent_below once translucency pruning is active, i.e. more than
 // prune_translucent_after iterations after the start or the last opacity reset before `it`
 // (the reset of iteration `it` itself comes after this pruning).
 double PruneLogit(const TrainOptions& o, int it) {
   if (o.prune_translucent_below <= 0) return o.prune_opacity_logit;
-  const int since_reset =
-      o.opacity_reset_interval > 0 ? (it - 1) % o.opacity_reset_interval + 1 : it;
-  if (since_reset <= o.prune_translucent_after) return o.prune_opacity_logit;
+  if (it - LastOpacityResetBefore(o, it) <= o.prune_translucent_after) return o.prune_opacity_logit;
   return std::max(o.prune_opacity_logit, splat::Logit(o.prune_translucent_below));
 }
 
@@ -147,7 +162,7 @@ Json LossJson(const LossTerms& t) {
 // α ← min(α, value) for every Gaussian and zeroed Adam moments of the opacity group
 // (METHOD §5.4).
 void ResetOpacity(double value, TrainState* state) {
-  const auto logit = static_cast<float>(std::log(value / (1.0 - value)));
+  const auto logit = static_cast<float>(splat::Logit(value));
   for (float& o : state->model.opacity_logits) o = std::min(o, logit);
   state->gaussian_adam[kOpacity].ZeroMoments();
 }
@@ -516,7 +531,7 @@ TrainReport RunIterations(const TrainingScene& scene,
       }
     }
     Prune(PruneLogit(options, it), state);
-    if (!last && options.opacity_reset_interval > 0 && it % options.opacity_reset_interval == 0)
+    if (!last && IsOpacityResetIteration(options, it))
       ResetOpacity(options.opacity_reset_value, state);
     t.optimizer = MsSince(t0);
     state->iteration = it;

@@ -3,6 +3,7 @@
 #include "synthetic_scene.h"
 #include "test_support.h"
 
+#include "splat/gaussian_model.h"
 #include "train/checkpoint.h"
 #include "train/trained_run.h"
 #include "util/error.h"
@@ -121,6 +122,48 @@ TEST(Trainer, TranslucencyPruningStartsAfterItsDelay) {
   EXPECT_EQ(count_after(4, 3), opaque);
   o.prune_translucent_below = 0;  // off (the reference): nothing is pruned
   EXPECT_EQ(count_after(5, 0), fresh.model.size());
+}
+
+// The one reset after the shadows start (opacity_reset_after_shadows): at shadow_start + N,
+// capping every opacity, and restarting the translucency pruning's delay like a periodic one.
+TEST(Trainer, OpacityResetAfterShadowsComesOnceAtItsIteration) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(1);
+  o.lr_opacity = 1e-12;  // opacities stay where the test puts them
+  o.weight_opacity = 0;
+  o.prune_translucent_below = 0.05;
+  o.prune_translucent_after = 2;
+  o.opacity_reset_value = 0.02;
+  o.shadow_start_iteration = 1;
+  o.consistency_start_iteration = 1;
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainState fresh = InitialTrainState(scene, o);
+  std::size_t opaque = 0;
+  for (std::size_t g = 0; g < fresh.model.size(); g += 3, ++opaque)
+    fresh.model.opacity_logits[g] = 0.0f;  // opacity 0.5; the others keep 0.01
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  auto run_to = [&](int iterations, int after_shadows) {
+    TrainState s = fresh;
+    TrainOptions run = o;
+    run.iterations = iterations;
+    run.opacity_reset_after_shadows = after_shadows;
+    RunIterations(scene, run, control, &s);
+    return s;
+  };
+  const auto max_opacity = [](const TrainState& s) {
+    float m = -1e30f;
+    for (float l : s.model.opacity_logits) m = std::max(m, l);
+    return splat::Sigmoid(m);
+  };
+  // Reset after iteration 1 + 2 = 3; iterations 4 and 5 are within the pruning delay.
+  const TrainState reset = run_to(5, 2);
+  EXPECT_EQ(reset.model.size(), opaque);  // the 0.01 ones went at 3, before the reset
+  EXPECT_NEAR(max_opacity(reset), 0.02, 1e-4);
+  // Without it the opaque ones keep 0.5 ...
+  EXPECT_NEAR(max_opacity(run_to(5, 0)), 0.5, 1e-4);
+  // ... and with it at 1 + 3 = 4 (the last iteration of a 4-iteration run) nothing is reset.
+  EXPECT_NEAR(max_opacity(run_to(4, 3)), 0.5, 1e-4);
 }
 
 TEST(Trainer, SameSeedAndThreadsGiveSameBytes) {

@@ -72,6 +72,7 @@ const std::vector<Field>& Fields() {
       {"consistency_start_iteration", &TrainOptions::consistency_start_iteration},
       {"perturbation_extent", &TrainOptions::perturbation_extent},
       {"consistency_tolerance_m", &TrainOptions::consistency_tolerance_m},
+      {"consistency_render_scale", &TrainOptions::consistency_render_scale},
       {"opacity_reset_interval", &TrainOptions::opacity_reset_interval},
       {"opacity_reset_value", &TrainOptions::opacity_reset_value},
       {"opacity_reset_after_shadows", &TrainOptions::opacity_reset_after_shadows},
@@ -235,6 +236,11 @@ void TrainOptions::Check(const std::string& source) const {
   Require(perturbation_extent >= 0, "perturbation_extent", ">= 0", perturbation_extent, s);
   Require(
       consistency_tolerance_m > 0, "consistency_tolerance_m", "> 0", consistency_tolerance_m, s);
+  Require(consistency_render_scale > 0 && consistency_render_scale <= 1,
+          "consistency_render_scale",
+          "in (0, 1]",
+          consistency_render_scale,
+          s);
   Require(opacity_reset_interval >= 0, "opacity_reset_interval", ">= 0", opacity_reset_interval, s);
   Require(opacity_reset_after_shadows >= 0,
           "opacity_reset_after_shadows",

@@ -83,6 +83,9 @@ struct TrainOptions {
   int consistency_start_iteration = 500;  // active when iteration > this (reference: 1000)
   double perturbation_extent = 0.01;       // δ = clip(N(0, 1), −1, 1) × extent, per metre
   double consistency_tolerance_m = 0.30;   // mask |a − a_s| < tolerance
+  // Perturbed raster pixels per view pixel along each axis (1 = the reference), (0, 1]: the
+  // perturbed render is sampled at normalised coordinates, so a coarser one is a blurred target.
+  double consistency_render_scale = 1.0;
 
   // ---- opacity reset (METHOD §5.4) ----
   // At iterations that are multiples of this (never the last one), after the optimiser step

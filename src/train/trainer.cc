@@ -345,7 +345,11 @@ TrainReport RunIterations(const TrainingScene& scene,
       sun = splat::RasterizeForward(model, sun_camera, sun_settings, &sun_state);
       t.sun_forward = MsSince(t0);
     }
-    const camera::AffineCamera perturbed_camera = PerturbedCamera(view_camera, delta_u, delta_v);
+    camera::AffineCamera perturbed_camera = PerturbedCamera(view_camera, delta_u, delta_v);
+    perturbed_camera.width = std::max(
+        1, static_cast<int>(std::lround(options.consistency_render_scale * view_camera.width)));
+    perturbed_camera.height = std::max(
+        1, static_cast<int>(std::lround(options.consistency_render_scale * view_camera.height)));
     splat::RenderOutput perturbed;
     if (consistency) {
       t0 = Clock::now();
@@ -418,8 +422,10 @@ TrainReport RunIterations(const TrainingScene& scene,
                            &sun_grads.dL_daltitude_m);
     }
     if (consistency) {
-      perturbed_grads.dL_dfeatures = util::ImageF(d, h, w);
-      perturbed_grads.dL_daltitude_m = util::ImageF(1, h, w);
+      perturbed_grads.dL_dfeatures =
+          util::ImageF(d, perturbed_camera.height, perturbed_camera.width);
+      perturbed_grads.dL_daltitude_m =
+          util::ImageF(1, perturbed_camera.height, perturbed_camera.width);
       ViewConsistencyOptions vc;
       vc.delta_u = delta_u;
       vc.delta_v = delta_v;

@@ -28,9 +28,9 @@ ViewConsistencyValue ViewConsistencyLoss(const util::Image<T>& raw,
                                          const ViewConsistencyGrads<T>& grads) {
   const int d = raw.channels();
   const int w = raw.width(), h = raw.height();
-  EOGS_CHECK(perturbed_raw.channels() == d && perturbed_raw.width() == w &&
-             perturbed_raw.height() == h && altitude.width() == w && altitude.height() == h &&
-             perturbed_altitude.width() == w && perturbed_altitude.height() == h);
+  const int pw = perturbed_raw.width(), ph = perturbed_raw.height();
+  EOGS_CHECK(perturbed_raw.channels() == d && altitude.width() == w && altitude.height() == h &&
+             perturbed_altitude.width() == pw && perturbed_altitude.height() == ph);
   const std::size_t plane = raw.plane_size();
   const T* a = altitude.plane(0);
   const T* pa = perturbed_altitude.plane(0);
@@ -46,14 +46,14 @@ ViewConsistencyValue ViewConsistencyLoss(const util::Image<T>& raw,
         const T u2 = static_cast<T>(PixelCentreNormalized(x, w)) + du * a[i];
         const T v2 = static_cast<T>(PixelCentreNormalized(y, h)) + dv * a[i];
         if (!(std::abs(u2) < T(1) && std::abs(v2) < T(1))) continue;
-        const T a_s = SampleBilinear(pa, w, h, u2, v2).value;
+        const T a_s = SampleBilinear(pa, pw, ph, u2, v2).value;
         const T diff = a[i] - a_s;
         if (!(std::abs(diff) < static_cast<T>(options.altitude_tolerance_m))) continue;
         mask[i] = 1;
         acc[0] += std::abs(diff);
         for (int c = 0; c < d; ++c)
           acc[1] += std::abs(raw.plane(c)[i] -
-                             SampleBilinear(perturbed_raw.plane(c), w, h, u2, v2).value);
+                             SampleBilinear(perturbed_raw.plane(c), pw, ph, u2, v2).value);
         acc[2] += 1;
       }
     }
@@ -79,14 +79,14 @@ ViewConsistencyValue ViewConsistencyLoss(const util::Image<T>& raw,
         if (!mask[i]) continue;
         const T u2 = static_cast<T>(PixelCentreNormalized(x, w)) + du * a[i];
         const T v2 = static_cast<T>(PixelCentreNormalized(y, h)) + dv * a[i];
-        const BilinearSample<T> sa = SampleBilinear(pa, w, h, u2, v2);
+        const BilinearSample<T> sa = SampleBilinear(pa, pw, ph, u2, v2);
         const T ga = g_ec * sign(a[i] - sa.value);  // dL/da direct, −dL/da_s
         // d/da of the reprojection: u' = u + δ_u·a, v' = v + δ_v·a.
         T g_coord = -ga * (sa.d_du * du + sa.d_dv * dv);
         T g_direct = ga;
         if (need_scatter) g_sample[i * (1 + d)] = -ga;
         for (int c = 0; c < d; ++c) {
-          const BilinearSample<T> sc = SampleBilinear(perturbed_raw.plane(c), w, h, u2, v2);
+          const BilinearSample<T> sc = SampleBilinear(perturbed_raw.plane(c), pw, ph, u2, v2);
           const T gc = g_cc * sign(raw.plane(c)[i] - sc.value);
           if (grads.dL_draw) grads.dL_draw->plane(c)[i] += gc;
           g_coord += -gc * (sc.d_du * du + sc.d_dv * dv);
@@ -105,11 +105,11 @@ ViewConsistencyValue ViewConsistencyLoss(const util::Image<T>& raw,
         const T v2 = static_cast<T>(PixelCentreNormalized(y, h)) + dv * a[i];
         if (grads.dL_dperturbed_altitude)
           ScatterBilinear(
-              grads.dL_dperturbed_altitude->plane(0), w, h, u2, v2, g_sample[i * (1 + d)]);
+              grads.dL_dperturbed_altitude->plane(0), pw, ph, u2, v2, g_sample[i * (1 + d)]);
         if (grads.dL_dperturbed_raw)
           for (int c = 0; c < d; ++c)
             ScatterBilinear(
-                grads.dL_dperturbed_raw->plane(c), w, h, u2, v2, g_sample[i * (1 + d) + 1 + c]);
+                grads.dL_dperturbed_raw->plane(c), pw, ph, u2, v2, g_sample[i * (1 + d) + 1 + c]);
       }
     }
   }

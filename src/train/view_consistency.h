@@ -45,7 +45,8 @@ struct ViewConsistencyGrads {
 };
 
 // Losses and gradients of weight_altitude·l_ec + weight_colour·l_cc. The perturbed render
-// has the view's raster size.
+// covers the view's normalised square; its raster may be coarser than the view's (it is
+// sampled at normalised coordinates).
 template <typename T>
 ViewConsistencyValue ViewConsistencyLoss(const util::Image<T>& raw,
                                          const util::Image<T>& altitude,

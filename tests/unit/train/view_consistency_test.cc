@@ -74,5 +74,30 @@ TEST(ViewConsistencyLoss, GradientsMatchFiniteDifferences) {
   ExpectGradientMatches(&palt.data(), g_palt.data(), loss, 1e-6, 1e-6, "perturbed altitude");
 }
 
+// consistency_render_scale < 1: a coarser perturbed raster over the same normalised square.
+TEST(ViewConsistencyLoss, CoarserPerturbedRasterGradientsMatchFiniteDifferences) {
+  const int w = 8, h = 7, d = 3, pw = 5, ph = 4;
+  ImageD raw(d, h, w), alt(1, h, w), praw(d, ph, pw), palt(1, ph, pw);
+  raw.data() = RandomValues(raw.data().size(), 0, 1, 13);
+  praw.data() = RandomValues(praw.data().size(), 0, 1, 14);
+  alt.data() = RandomValues(alt.data().size(), 1.0, 1.2, 15);
+  palt.data() = RandomValues(palt.data().size(), 1.0, 1.2, 16);
+  ViewConsistencyOptions o;
+  o.delta_u = 0.05;
+  o.delta_v = -0.04;
+  const auto loss = [&] {
+    const ViewConsistencyValue v = ViewConsistencyLoss(raw, alt, praw, palt, o);
+    return o.weight_altitude * v.altitude_m + o.weight_colour * v.colour;
+  };
+  ImageD g_raw(d, h, w), g_alt(1, h, w), g_praw(d, ph, pw), g_palt(1, ph, pw);
+  const ViewConsistencyValue v =
+      ViewConsistencyLoss(raw, alt, praw, palt, o, {&g_raw, &g_alt, &g_praw, &g_palt});
+  EXPECT_GT(v.num_valid, 20);
+  ExpectGradientMatches(&raw.data(), g_raw.data(), loss, 1e-6, 1e-6, "raw");
+  ExpectGradientMatches(&alt.data(), g_alt.data(), loss, 1e-6, 1e-6, "altitude");
+  ExpectGradientMatches(&praw.data(), g_praw.data(), loss, 1e-6, 1e-6, "perturbed raw");
+  ExpectGradientMatches(&palt.data(), g_palt.data(), loss, 1e-6, 1e-6, "perturbed altitude");
+}
+
 }  // namespace
 }  // namespace eogs::train

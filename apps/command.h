@@ -15,6 +15,7 @@ namespace eogs::app {
 struct GlobalOptions {
   bool quiet = false;     // -q: no progress, no informational output on stderr
   bool progress = false;  // --progress: GDAL-style 0...10...20 progress on stderr
+  int threads = 0;        // --threads of the commands without their own: worker threads, 0 = all
 };
 
 class Command {

@@ -7,6 +7,7 @@
 
 #include "io/gdal_config.h"
 #include "util/error.h"
+#include "util/parallel.h"
 #include "util/version.h"
 
 #include <CLI/CLI.hpp>
@@ -82,6 +83,12 @@ int Main(int argc, char** argv) {
                   "Print GDAL-style progress (0...10...100 - done.) on stderr");
     sub->add_flag("--json-usage")->description("Print this command's arguments as JSON and exit");
     command->AddArgs(*sub);
+    // train, synth and bench declare --threads themselves (it is part of their results).
+    if (sub->get_option_no_throw("--threads") == nullptr) {
+      sub->add_option("--threads", global.threads, "Worker threads (0 = all cores)")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
+    }
     add_config(*sub);
     sub->final_callback([&selected, c = command.get()] { selected = c; });
   }
@@ -126,6 +133,7 @@ int Main(int argc, char** argv) {
   }
   GDALAllRegister();
   try {
+    const util::ThreadLimit limit(global.threads);
     return selected->Run(global);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "ERROR: %s\n", e.what());

@@ -10,6 +10,7 @@
 
 #include "train/train_options.h"
 #include "util/error.h"
+#include "util/parallel.h"
 
 #include <cstdio>
 #include <optional>
@@ -73,6 +74,7 @@ class RunCommand : public Command {
   int Run(const GlobalOptions& global) override {
     options_.train = train_args_.Resolve();
     options_.preset = train_args_.preset();
+    const util::ThreadLimit limit(options_.train.threads);  // every stage, not only training
     if (height_range_.size() == 2) {
       options_.prepare.height_range_m = {height_range_[0], height_range_[1]};
     }

@@ -56,7 +56,8 @@ TEST(ConventionsCli, EveryCommandHasHelpWithTheSharedOptions) {
     const auto r = RunEogs({command, "--help"});
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_THAT(r.out, HasSubstr("eogs " + command)) << command;
-    for (const char* option : {"--quiet", "--progress", "--config", "--json-usage"}) {
+    for (const char* option :
+         {"--quiet", "--progress", "--config", "--json-usage", "--threads"}) {
       EXPECT_THAT(r.out, HasSubstr(option)) << command << " --help lacks " << option;
     }
   }
@@ -119,6 +120,9 @@ TEST(ConventionsCli, WrongArgumentsAreUsageErrorsNamingTheCommandsHelp) {
   const auto bad_number = RunEogs({"dsm", "run", "-o", "x.tif", "--cell-size", "half"});
   EXPECT_EQ(bad_number.exit_code, 2);
   EXPECT_THAT(bad_number.err, HasSubstr("--cell-size"));
+  const auto bad_threads = RunEogs({"dsm", "run", "-o", "x.tif", "--threads", "-1"});
+  EXPECT_EQ(bad_threads.exit_code, 2);
+  EXPECT_THAT(bad_threads.err, HasSubstr("--threads"));
   const auto bad_format = RunEogs({"eval", "a.tif", "b.tif", "-of", "PNG"});
   EXPECT_EQ(bad_format.exit_code, 2);
   EXPECT_THAT(bad_format.err, HasSubstr("--of"));

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace eogs::train {
 namespace {
@@ -89,31 +90,49 @@ TEST(Trainer, PhotometricLossFallsAndPruningRuns) {
   EXPECT_GT(report["peak_rss_bytes"].get<double>(), 0);
 }
 
+// A state for the opacity schedule tests: opacities frozen (no learning, no sparsity loss),
+// every third Gaussian at opacity 0.5 and the others at the initial 0.01; translucency pruning
+// below 0.05 after a delay of 2 iterations; a reset caps the opacities at 0.02.
+struct FrozenOpacities {
+  explicit FrozenOpacities(TrainOptions base) : o(std::move(base)) {
+    o.lr_opacity = 1e-12;
+    o.weight_opacity = 0;
+    o.prune_translucent_below = 0.05;
+    o.prune_translucent_after = 2;
+    o.opacity_reset_value = 0.02;  // a reset leaves every Gaussian below the threshold
+    scene = testing::SyntheticScene(o);
+    fresh = InitialTrainState(scene, o);
+    for (std::size_t g = 0; g < fresh.model.size(); g += 3, ++opaque)
+      fresh.model.opacity_logits[g] = 0.0f;
+    control.run_dir = dir.path().string();
+  }
+  // The state after `iterations` from `fresh` with `run`'s schedule.
+  TrainState RunTo(TrainOptions run, int iterations) {
+    TrainState s = fresh;
+    run.iterations = iterations;
+    RunIterations(scene, run, control, &s);
+    return s;
+  }
+  test::TempDir dir;
+  TrainOptions o;
+  TrainingScene scene;
+  TrainState fresh;
+  std::size_t opaque = 0;
+  TrainControl control;
+};
+
 // Translucency pruning: nothing beyond the logit −6 rule up to prune_translucent_after, then
 // every Gaussian below prune_translucent_below goes; an opacity reset restarts the delay.
 TEST(Trainer, TranslucencyPruningStartsAfterItsDelay) {
-  test::TempDir dir;
-  TrainOptions o = ShortOptions(1);
-  o.lr_opacity = 1e-12;  // opacities stay where the test puts them
-  o.weight_opacity = 0;
-  o.prune_translucent_below = 0.05;
-  o.prune_translucent_after = 2;
-  o.opacity_reset_value = 0.02;  // a reset leaves every Gaussian below the threshold
-  const TrainingScene scene = testing::SyntheticScene(o);
-  TrainState fresh = InitialTrainState(scene, o);
-  std::size_t opaque = 0;
-  for (std::size_t g = 0; g < fresh.model.size(); g += 3, ++opaque)
-    fresh.model.opacity_logits[g] = 0.0f;  // opacity 0.5; the others keep 0.01
-  TrainControl control;
-  control.run_dir = dir.path().string();
+  FrozenOpacities f(ShortOptions(1));
+  TrainOptions& o = f.o;
+  const TrainState& fresh = f.fresh;
+  const std::size_t opaque = f.opaque;
   // Gaussians left after `iterations` (the last one prunes too, but neither steps nor resets).
   auto count_after = [&](int iterations, int reset_interval) {
-    TrainState s = fresh;
     TrainOptions run = o;
-    run.iterations = iterations;
     run.opacity_reset_interval = reset_interval;
-    RunIterations(scene, run, control, &s);
-    return s.model.size();
+    return f.RunTo(run, iterations).model.size();
   };
   EXPECT_EQ(count_after(2, 0), fresh.model.size());  // iterations 1, 2: not yet
   EXPECT_EQ(count_after(3, 0), opaque);              // iteration 3 > 2: the 0.01 ones go
@@ -127,29 +146,15 @@ TEST(Trainer, TranslucencyPruningStartsAfterItsDelay) {
 // The one reset after the shadows start (opacity_reset_after_shadows): at shadow_start + N,
 // capping every opacity, and restarting the translucency pruning's delay like a periodic one.
 TEST(Trainer, OpacityResetAfterShadowsComesOnceAtItsIteration) {
-  test::TempDir dir;
-  TrainOptions o = ShortOptions(1);
-  o.lr_opacity = 1e-12;  // opacities stay where the test puts them
-  o.weight_opacity = 0;
-  o.prune_translucent_below = 0.05;
-  o.prune_translucent_after = 2;
-  o.opacity_reset_value = 0.02;
-  o.shadow_start_iteration = 1;
-  o.consistency_start_iteration = 1;
-  const TrainingScene scene = testing::SyntheticScene(o);
-  TrainState fresh = InitialTrainState(scene, o);
-  std::size_t opaque = 0;
-  for (std::size_t g = 0; g < fresh.model.size(); g += 3, ++opaque)
-    fresh.model.opacity_logits[g] = 0.0f;  // opacity 0.5; the others keep 0.01
-  TrainControl control;
-  control.run_dir = dir.path().string();
+  TrainOptions base = ShortOptions(1);
+  base.shadow_start_iteration = 1;
+  base.consistency_start_iteration = 1;
+  FrozenOpacities f(base);
+  const std::size_t opaque = f.opaque;
   auto run_to = [&](int iterations, int after_shadows) {
-    TrainState s = fresh;
-    TrainOptions run = o;
-    run.iterations = iterations;
+    TrainOptions run = f.o;
     run.opacity_reset_after_shadows = after_shadows;
-    RunIterations(scene, run, control, &s);
-    return s;
+    return f.RunTo(run, iterations);
   };
   const auto max_opacity = [](const TrainState& s) {
     float m = -1e30f;

@@ -48,6 +48,33 @@ TEST(ViewConsistencyLoss, MaskDropsOccludedAndOutOfFramePixels) {
   EXPECT_EQ(ViewConsistencyLoss(raw, alt, raw, palt, o).num_valid, 0);
 }
 
+// Analytic gradients of weight_altitude·l_ec + weight_colour·l_cc against finite differences,
+// for every input, with a perturbed render of any raster size.
+void ExpectGradientsMatch(const ImageD& raw_in,
+                          const ImageD& alt_in,
+                          const ImageD& praw_in,
+                          const ImageD& palt_in) {
+  ImageD raw = raw_in, alt = alt_in, praw = praw_in, palt = palt_in;
+  ViewConsistencyOptions o;
+  o.delta_u = 0.05;
+  o.delta_v = -0.04;
+  const auto loss = [&] {
+    const ViewConsistencyValue v = ViewConsistencyLoss(raw, alt, praw, palt, o);
+    return o.weight_altitude * v.altitude_m + o.weight_colour * v.colour;
+  };
+  ImageD g_raw(raw.channels(), raw.height(), raw.width());
+  ImageD g_alt(1, alt.height(), alt.width());
+  ImageD g_praw(praw.channels(), praw.height(), praw.width());
+  ImageD g_palt(1, palt.height(), palt.width());
+  const ViewConsistencyValue v =
+      ViewConsistencyLoss(raw, alt, praw, palt, o, {&g_raw, &g_alt, &g_praw, &g_palt});
+  EXPECT_GT(v.num_valid, 20);
+  ExpectGradientMatches(&raw.data(), g_raw.data(), loss, 1e-6, 1e-6, "raw");
+  ExpectGradientMatches(&alt.data(), g_alt.data(), loss, 1e-6, 1e-6, "altitude");
+  ExpectGradientMatches(&praw.data(), g_praw.data(), loss, 1e-6, 1e-6, "perturbed raw");
+  ExpectGradientMatches(&palt.data(), g_palt.data(), loss, 1e-6, 1e-6, "perturbed altitude");
+}
+
 TEST(ViewConsistencyLoss, GradientsMatchFiniteDifferences) {
   const int w = 8, h = 7, d = 3;
   ImageD raw(d, h, w), alt(1, h, w), praw(d, h, w), palt(1, h, w);
@@ -57,21 +84,7 @@ TEST(ViewConsistencyLoss, GradientsMatchFiniteDifferences) {
   palt.data() = alt.data();
   const std::vector<double> noise = RandomValues(alt.data().size(), -0.15, 0.15, 6);
   for (std::size_t i = 0; i < noise.size(); ++i) palt.data()[i] += noise[i];
-  ViewConsistencyOptions o;
-  o.delta_u = 0.05;
-  o.delta_v = -0.04;
-  const auto loss = [&] {
-    const ViewConsistencyValue v = ViewConsistencyLoss(raw, alt, praw, palt, o);
-    return o.weight_altitude * v.altitude_m + o.weight_colour * v.colour;
-  };
-  ImageD g_raw(d, h, w), g_alt(1, h, w), g_praw(d, h, w), g_palt(1, h, w);
-  const ViewConsistencyValue v =
-      ViewConsistencyLoss(raw, alt, praw, palt, o, {&g_raw, &g_alt, &g_praw, &g_palt});
-  EXPECT_GT(v.num_valid, 20);
-  ExpectGradientMatches(&raw.data(), g_raw.data(), loss, 1e-6, 1e-6, "raw");
-  ExpectGradientMatches(&alt.data(), g_alt.data(), loss, 1e-6, 1e-6, "altitude");
-  ExpectGradientMatches(&praw.data(), g_praw.data(), loss, 1e-6, 1e-6, "perturbed raw");
-  ExpectGradientMatches(&palt.data(), g_palt.data(), loss, 1e-6, 1e-6, "perturbed altitude");
+  ExpectGradientsMatch(raw, alt, praw, palt);
 }
 
 // consistency_render_scale < 1: a coarser perturbed raster over the same normalised square.
@@ -82,21 +95,7 @@ TEST(ViewConsistencyLoss, CoarserPerturbedRasterGradientsMatchFiniteDifferences)
   praw.data() = RandomValues(praw.data().size(), 0, 1, 14);
   alt.data() = RandomValues(alt.data().size(), 1.0, 1.2, 15);
   palt.data() = RandomValues(palt.data().size(), 1.0, 1.2, 16);
-  ViewConsistencyOptions o;
-  o.delta_u = 0.05;
-  o.delta_v = -0.04;
-  const auto loss = [&] {
-    const ViewConsistencyValue v = ViewConsistencyLoss(raw, alt, praw, palt, o);
-    return o.weight_altitude * v.altitude_m + o.weight_colour * v.colour;
-  };
-  ImageD g_raw(d, h, w), g_alt(1, h, w), g_praw(d, ph, pw), g_palt(1, ph, pw);
-  const ViewConsistencyValue v =
-      ViewConsistencyLoss(raw, alt, praw, palt, o, {&g_raw, &g_alt, &g_praw, &g_palt});
-  EXPECT_GT(v.num_valid, 20);
-  ExpectGradientMatches(&raw.data(), g_raw.data(), loss, 1e-6, 1e-6, "raw");
-  ExpectGradientMatches(&alt.data(), g_alt.data(), loss, 1e-6, 1e-6, "altitude");
-  ExpectGradientMatches(&praw.data(), g_praw.data(), loss, 1e-6, 1e-6, "perturbed raw");
-  ExpectGradientMatches(&palt.data(), g_palt.data(), loss, 1e-6, 1e-6, "perturbed altitude");
+  ExpectGradientsMatch(raw, alt, praw, palt);
 }
 
 }  // namespace

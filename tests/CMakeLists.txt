@@ -40,6 +40,7 @@ eogs_add_test(MODULE camera
   SRCS unit/camera/jax_views.cc
        unit/camera/rpc_model_test.cc
        unit/camera/pixel_convention_test.cc
+       unit/camera/affine_camera_test.cc
        unit/camera/local_frame_test.cc
        unit/camera/scene_frame_test.cc
        unit/camera/affine_fit_test.cc
@@ -59,6 +60,7 @@ eogs_add_test(MODULE train
   SRCS
     unit/train/adam_test.cc
     unit/train/appearance_test.cc
+    unit/train/banded_scatter_test.cc
     unit/train/early_stopping_test.cc
     unit/train/eogspp_training_test.cc
     unit/train/flow_pointing_test.cc

@@ -34,17 +34,43 @@ struct AppearanceGrads {
 // (u, v) and rendered altitude a(p) lies on the sun ray that the enlarged sun camera images at
 //   u' = (u − q_u·a(p)) / f,   v' = (v − q_v·a(p)) / f,
 // with q = A·d_sun (M_sun = [[1, 0, −q_u], [0, 1, −q_v], [0, 0, 1]]) and f the enlargement.
+// The sun render may cover only a window of the enlarged sun raster (the part the lookup reads,
+// ShadowLookupWindow): columns [x0, x0 + width) and rows [y0, y0 + height) of a full_width ×
+// full_height raster; width × height is then the render's size. full_width = 0: the render is
+// the full raster.
+struct SunRasterWindow {
+  int x0 = 0;
+  int y0 = 0;
+  int width = 0;
+  int height = 0;
+  int full_width = 0;
+  int full_height = 0;
+};
+
 struct ShadowMapping {
   double q_u = 0;                         // −M_sun[0, 2], normalised units per metre
   double q_v = 0;                         // −M_sun[1, 2]
   double enlargement = 2;                 // f
   double slope_per_m = 0.4;               // l = exp(slope·min(Δ, 0)), Δ = a − a_sun, 1/m
   double out_of_frame_altitude_m = -100;  // a_sun where |u'| > 1 or |v'| > 1 (pixel lit)
+  SunRasterWindow window;                 // what the sun render covers (per render)
 };
 
+// The window of the full_width × full_height sun raster holding every bilinear tap that the
+// shadow lookup of `altitude` reads (in-frame samples only), `margin` pixels more on each side,
+// clipped to the raster; at least 1 × 1. Rendering only it gives the same shadow factor and
+// gradients as the full raster (METHOD §3.5; the f = 2 enlargement of the reference renders about
+// 4× the view's pixels, of which the lookup reads about a third).
+template <typename T>
+SunRasterWindow ShadowLookupWindow(const util::Image<T>& altitude,
+                                   const ShadowMapping& mapping,
+                                   int full_width,
+                                   int full_height,
+                                   int margin = 2);
+
 // Shadow factor l [1, H, W] of a view from its altitude render [1, H, W] and the enlarged sun
-// camera's altitude render [1, Hs, Ws] (any size; 2H × 2W in the reference), sampled bilinearly
-// with zero padding at (u', v').
+// camera's altitude render [1, Hs, Ws] (any size; 2H × 2W in the reference; or a window of it,
+// mapping.window), sampled bilinearly with zero padding at (u', v').
 template <typename T>
 void ShadowFactor(const util::Image<T>& altitude,
                   const util::Image<T>& sun_altitude,

@@ -5,7 +5,9 @@
 // not used; METHOD §3.1).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace eogs::train {
 
@@ -66,6 +68,18 @@ inline BilinearSample<T> SampleBilinear(const T* plane, int width, int height, T
   s.d_du = d_dpx * T(0.5) * T(width);
   s.d_dv = d_dpy * T(0.5) * T(height);
   return s;
+}
+
+// The raster rows the taps of samples with v in [v_low, v_high] can touch on an axis of `size`
+// pixels, one row of margin each side (for rounding), clipped to [−1, size].
+template <typename T>
+inline std::pair<int, int> SampledRowSpan(T v_low, T v_high, int size) {
+  const T p_low = ((v_low + T(1)) * T(size) - T(1)) * T(0.5);
+  const T p_high = ((v_high + T(1)) * T(size) - T(1)) * T(0.5);
+  if (!(p_low <= p_high)) return {-1, size};  // NaN: the whole raster
+  const T lo = std::clamp(std::floor(p_low) - T(1), T(-1), T(size));
+  const T hi = std::clamp(std::floor(p_high) + T(2), T(-1), T(size));
+  return {static_cast<int>(lo), static_cast<int>(hi)};
 }
 
 // Adjoint of SampleBilinear w.r.t. the raster: adds `grad` · (tap weight) to each in-raster tap.

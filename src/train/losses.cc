@@ -83,16 +83,61 @@ double L1Loss(const util::Image<T>& pred,
   const T* t = target.data().data();
   T* g = dL_dpred ? dL_dpred->data().data() : nullptr;
   const T step = static_cast<T>(weight / static_cast<double>(n));
-  const auto sum = DeterministicSum<1>(n, 1 << 14, [&](std::size_t b, std::size_t e) {
-    double acc = 0;
-    for (std::size_t i = b; i < e; ++i) {
-      const T d = p[i] - t[i];
-      acc += std::abs(d);
-      if (g) g[i] += d > 0 ? step : (d < 0 ? -step : T(0));
+  std::vector<T> abs_diff_buffer(n);
+  T* abs_diff = abs_diff_buffer.data();
+  const auto sum = DeterministicSum<1>(n, 1 << 14, [=](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) abs_diff[i] = std::abs(p[i] - t[i]);
+    if (g) {
+      for (std::size_t i = b; i < e; ++i) {
+        const T d = p[i] - t[i];
+        const T sign_step = d > 0 ? step : T(0);
+        g[i] += d < 0 ? -step : sign_step;
+      }
     }
-    return std::array<double, 1>{acc};
+    return std::array<double, 1>{SumAsDouble(abs_diff + b, e - b)};
   });
   return sum[0] / static_cast<double>(n);
+}
+
+namespace {
+
+template <typename T>
+std::vector<T> SsimKernel(const SsimOptions& options) {
+  EOGS_CHECK(options.window >= 1 && options.window % 2 == 1) << options.window;
+  std::vector<T> kernel;
+  for (double k : GaussianKernel(options.window, options.sigma)) kernel.push_back(T(k));
+  return kernel;
+}
+
+// out[i] = a[i]·b[i] over a plane, in parallel.
+template <typename T>
+void Product(const T* a, const T* b, std::size_t n, T* out) {
+  util::ParallelFor(n, 1 << 14, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) out[i] = a[i] * b[i];
+  });
+}
+
+}  // namespace
+
+template <typename T>
+SsimTargetMoments<T> ComputeSsimTargetMoments(const util::Image<T>& target,
+                                              const SsimOptions& options) {
+  const std::vector<T> kernel = SsimKernel<T>(options);
+  const int h = target.height(), w = target.width();
+  const std::size_t plane = target.plane_size();
+  SsimTargetMoments<T> m;
+  m.window = options.window;
+  m.sigma = options.sigma;
+  m.mean = util::Image<T>(target.channels(), h, w);
+  m.mean_square = util::Image<T>(target.channels(), h, w);
+  std::vector<T> yy(plane), tmp(plane);
+  for (int c = 0; c < target.channels(); ++c) {
+    const T* y = target.plane(c);
+    Product(y, y, plane, yy.data());
+    GaussianFilter(y, h, w, kernel, tmp.data(), m.mean.plane(c));
+    GaussianFilter(yy.data(), h, w, kernel, tmp.data(), m.mean_square.plane(c));
+  }
+  return m;
 }
 
 template <typename T>
@@ -100,24 +145,34 @@ double Ssim(const util::Image<T>& pred,
             const util::Image<T>& target,
             const SsimOptions& options,
             double weight,
-            util::Image<T>* dSsim_dpred) {
+            util::Image<T>* dSsim_dpred,
+            const SsimTargetMoments<T>* target_moments) {
   CheckSameShape(pred, target);
-  EOGS_CHECK(options.window >= 1 && options.window % 2 == 1) << options.window;
   if (dSsim_dpred) CheckSameShape(pred, *dSsim_dpred);
+  if (target_moments) {
+    CheckSameShape(target, target_moments->mean);
+    CheckSameShape(target, target_moments->mean_square);
+    EOGS_CHECK(target_moments->window == options.window && target_moments->sigma == options.sigma)
+        << "target moments of another SSIM window";
+  }
   const int h = pred.height();
   const int w = pred.width();
   const std::size_t plane = pred.plane_size();
   if (plane == 0 || pred.channels() == 0) return 0;
-  std::vector<T> kernel;
-  for (double k : GaussianKernel(options.window, options.sigma)) kernel.push_back(T(k));
+  const std::vector<T> kernel = SsimKernel<T>(options);
   const T c1 = T(options.c1);
   const T c2 = T(options.c2);
   const double num_values = static_cast<double>(plane) * pred.channels();
   const T scale = static_cast<T>(weight / num_values);
 
-  // Per channel: moments μx, μy, E[x²], E[y²], E[xy] (the 5 filtered maps of Wang et al.).
-  std::vector<T> xx(plane), yy(plane), xy(plane), tmp(plane);
-  std::vector<T> mx(plane), my(plane), exx(plane), eyy(plane), exy(plane);
+  // Per channel: moments μx, μy, E[x²], E[y²], E[xy] (the 5 filtered maps of Wang et al.); the
+  // target's two come from `target_moments` when given.
+  std::vector<T> xx(plane), xy(plane), tmp(plane);
+  std::vector<T> mx(plane), exx(plane), exy(plane), own_my, own_eyy;
+  if (!target_moments) {
+    own_my.resize(plane);
+    own_eyy.resize(plane);
+  }
   std::vector<T> d_mx, d_exx, d_exy;
   if (dSsim_dpred) {
     d_mx.resize(plane);
@@ -128,39 +183,45 @@ double Ssim(const util::Image<T>& pred,
   for (int c = 0; c < pred.channels(); ++c) {
     const T* x = pred.plane(c);
     const T* y = target.plane(c);
-    for (std::size_t i = 0; i < plane; ++i) {
-      xx[i] = x[i] * x[i];
-      yy[i] = y[i] * y[i];
-      xy[i] = x[i] * y[i];
+    const T* my = target_moments ? target_moments->mean.plane(c) : own_my.data();
+    const T* eyy = target_moments ? target_moments->mean_square.plane(c) : own_eyy.data();
+    if (!target_moments) {
+      Product(y, y, plane, xx.data());  // y² (xx is scratch until x² below)
+      GaussianFilter(y, h, w, kernel, tmp.data(), own_my.data());
+      GaussianFilter(xx.data(), h, w, kernel, tmp.data(), own_eyy.data());
     }
+    Product(x, x, plane, xx.data());
+    Product(x, y, plane, xy.data());
     GaussianFilter(x, h, w, kernel, tmp.data(), mx.data());
-    GaussianFilter(y, h, w, kernel, tmp.data(), my.data());
     GaussianFilter(xx.data(), h, w, kernel, tmp.data(), exx.data());
-    GaussianFilter(yy.data(), h, w, kernel, tmp.data(), eyy.data());
     GaussianFilter(xy.data(), h, w, kernel, tmp.data(), exy.data());
-    const auto sum = DeterministicSum<1>(plane, 1 << 14, [&](std::size_t b, std::size_t e) {
-      double acc = 0;
+    T* ssim_map = tmp.data();  // free until the backward filters
+    // Raw pointers captured by value: the loop vectorises (no reloads through the vectors).
+    const T *mx_p = mx.data(), *exx_p = exx.data(), *exy_p = exy.data();
+    T *d_mx_p = d_mx.data(), *d_exx_p = d_exx.data(), *d_exy_p = d_exy.data();
+    const bool backward = dSsim_dpred != nullptr;
+    const auto sum = DeterministicSum<1>(plane, 1 << 14, [=](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
-        const T mux = mx[i], muy = my[i];
-        const T sxx = exx[i] - mux * mux;
+        const T mux = mx_p[i], muy = my[i];
+        const T sxx = exx_p[i] - mux * mux;
         const T syy = eyy[i] - muy * muy;
-        const T sxy = exy[i] - mux * muy;
+        const T sxy = exy_p[i] - mux * muy;
         const T a1 = 2 * mux * muy + c1;
         const T a2 = 2 * sxy + c2;
         const T b1 = mux * mux + muy * muy + c1;
         const T b2 = sxx + syy + c2;
         const T s = a1 * a2 / (b1 * b2);
-        acc += s;
-        if (dSsim_dpred) {
+        ssim_map[i] = s;
+        if (backward) {
           // ∂S/∂μx, ∂S/∂E[x²], ∂S/∂E[xy] with σ's expressed through the moments.
           const T inv = T(1) / (b1 * b2);
-          d_mx[i] =
+          d_mx_p[i] =
               scale * ((2 * muy * a2 - 2 * muy * a1) * inv - s * 2 * mux / b1 + s * 2 * mux / b2);
-          d_exx[i] = scale * (-s / b2);
-          d_exy[i] = scale * (2 * a1 * inv);
+          d_exx_p[i] = scale * (-s / b2);
+          d_exy_p[i] = scale * (2 * a1 * inv);
         }
       }
-      return std::array<double, 1>{acc};
+      return std::array<double, 1>{SumAsDouble(ssim_map + b, e - b)};
     });
     total += sum[0];
     if (dSsim_dpred) {
@@ -169,7 +230,10 @@ double Ssim(const util::Image<T>& pred,
       GaussianFilter(d_exx.data(), h, w, kernel, tmp.data(), exx.data());
       GaussianFilter(d_exy.data(), h, w, kernel, tmp.data(), exy.data());
       T* g = dSsim_dpred->plane(c);
-      for (std::size_t i = 0; i < plane; ++i) g[i] += mx[i] + 2 * x[i] * exx[i] + y[i] * exy[i];
+      util::ParallelFor(plane, 1 << 14, [=](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
+          g[i] += mx_p[i] + 2 * x[i] * exx_p[i] + y[i] * exy_p[i];
+      });
     }
   }
   return total / num_values;
@@ -181,10 +245,11 @@ PhotometricLossValue PhotometricLoss(const util::Image<T>& pred,
                                      double lambda_dssim,
                                      const SsimOptions& ssim_options,
                                      double weight,
-                                     util::Image<T>* dL_dpred) {
+                                     util::Image<T>* dL_dpred,
+                                     const SsimTargetMoments<T>* target_moments) {
   PhotometricLossValue value;
   value.l1 = L1Loss(pred, target, weight * (1 - lambda_dssim), dL_dpred);
-  value.ssim = Ssim(pred, target, ssim_options, -weight * lambda_dssim, dL_dpred);
+  value.ssim = Ssim(pred, target, ssim_options, -weight * lambda_dssim, dL_dpred, target_moments);
   value.total = (1 - lambda_dssim) * value.l1 + lambda_dssim * (1 - value.ssim);
   return value;
 }
@@ -224,16 +289,23 @@ double ShadowEntropyLoss(const util::Image<T>& shadow,
   T* g = dL_dshadow ? dL_dshadow->data().data() : nullptr;
   const double inv_ln2 = 1.0 / std::numbers::ln2;
   const double scale = weight / static_cast<double>(n);
+  // Outside the clip c is a constant, so are its logarithms: most pixels (lit, l = 1) need no
+  // log2 (same values as computing them per pixel).
+  const double log_low = std::log2(clip_low), log_1m_low = std::log2(1 - clip_low);
+  const double log_high = std::log2(clip_high), log_1m_high = std::log2(1 - clip_high);
   const auto sum = DeterministicSum<1>(n, 1 << 14, [&](std::size_t b, std::size_t e) {
     double acc = 0;
     for (std::size_t i = b; i < e; ++i) {
       const double li = l[i];
       const double c = std::clamp(li, clip_low, clip_high);
-      const double term = li * std::log2(c) + (1 - li) * std::log2(1 - c);
+      const bool below = li<clip_low, above = li> clip_high;
+      const double log_c = below ? log_low : (above ? log_high : std::log2(c));
+      const double log_1mc = below ? log_1m_low : (above ? log_1m_high : std::log2(1 - c));
+      const double term = li * log_c + (1 - li) * log_1mc;
       acc -= term;
       if (g) {
-        double d = std::log2(c) - std::log2(1 - c);
-        if (li >= clip_low && li <= clip_high) d += (li / c - (1 - li) / (1 - c)) * inv_ln2;
+        double d = log_c - log_1mc;
+        if (!below && !above) d += (li / c - (1 - li) / (1 - c)) * inv_ln2;
         g[i] += static_cast<T>(-scale * d);
       }
     }
@@ -242,18 +314,25 @@ double ShadowEntropyLoss(const util::Image<T>& shadow,
   return sum[0] / static_cast<double>(n);
 }
 
-#define EOGS_INSTANTIATE_LOSSES(T)                                                                \
-  template double L1Loss<T>(                                                                      \
-      const util::Image<T>&, const util::Image<T>&, double, util::Image<T>*);                     \
-  template double Ssim<T>(                                                                        \
-      const util::Image<T>&, const util::Image<T>&, const SsimOptions&, double, util::Image<T>*); \
-  template PhotometricLossValue PhotometricLoss<T>(const util::Image<T>&,                         \
-                                                   const util::Image<T>&,                         \
-                                                   double,                                        \
-                                                   const SsimOptions&,                            \
-                                                   double,                                        \
-                                                   util::Image<T>*);                              \
-  template double ShadowEntropyLoss<T>(                                                           \
+#define EOGS_INSTANTIATE_LOSSES(T)                                                 \
+  template double L1Loss<T>(                                                       \
+      const util::Image<T>&, const util::Image<T>&, double, util::Image<T>*);      \
+  template SsimTargetMoments<T> ComputeSsimTargetMoments<T>(const util::Image<T>&, \
+                                                            const SsimOptions&);   \
+  template double Ssim<T>(const util::Image<T>&,                                   \
+                          const util::Image<T>&,                                   \
+                          const SsimOptions&,                                      \
+                          double,                                                  \
+                          util::Image<T>*,                                         \
+                          const SsimTargetMoments<T>*);                            \
+  template PhotometricLossValue PhotometricLoss<T>(const util::Image<T>&,          \
+                                                   const util::Image<T>&,          \
+                                                   double,                         \
+                                                   const SsimOptions&,             \
+                                                   double,                         \
+                                                   util::Image<T>*,                \
+                                                   const SsimTargetMoments<T>*);   \
+  template double ShadowEntropyLoss<T>(                                            \
       const util::Image<T>&, double, util::Image<T>*, double, double);
 EOGS_INSTANTIATE_LOSSES(float)
 EOGS_INSTANTIATE_LOSSES(double)

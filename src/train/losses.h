@@ -26,15 +26,31 @@ struct SsimOptions {
   double c2 = 0.0009;  // (0.03)², stabiliser of the contrast-structure term
 };
 
+// The target's filtered moments μy and E[y²] per channel, [C, H, W] each: constant for a
+// training view, so the trainer computes them once (2 of the 5 forward filters of Ssim).
+template <typename T>
+struct SsimTargetMoments {
+  int window = 0;  // the SsimOptions they were filtered with
+  double sigma = 0;
+  util::Image<T> mean;         // μy
+  util::Image<T> mean_square;  // E[y²]
+};
+
+template <typename T>
+SsimTargetMoments<T> ComputeSsimTargetMoments(const util::Image<T>& target,
+                                              const SsimOptions& options = {});
+
 // Mean SSIM over all channels and pixels (Wang et al. 2004, Eq. 13), each channel filtered
 // separately with the normalised Gaussian window and zero padding, as 3DGS's loss_utils.ssim.
-// The gradient is taken w.r.t. `pred` only.
+// The gradient is taken w.r.t. `pred` only. `target_moments`, when given, must come from
+// ComputeSsimTargetMoments(target, options) (the result is the same, faster).
 template <typename T>
 double Ssim(const util::Image<T>& pred,
             const util::Image<T>& target,
             const SsimOptions& options = {},
             double weight = 1.0,
-            util::Image<T>* dSsim_dpred = nullptr);
+            util::Image<T>* dSsim_dpred = nullptr,
+            const SsimTargetMoments<T>* target_moments = nullptr);
 
 struct PhotometricLossValue {
   double l1 = 0;
@@ -49,7 +65,8 @@ PhotometricLossValue PhotometricLoss(const util::Image<T>& pred,
                                      double lambda_dssim,
                                      const SsimOptions& ssim_options = {},
                                      double weight = 1.0,
-                                     util::Image<T>* dL_dpred = nullptr);
+                                     util::Image<T>* dL_dpred = nullptr,
+                                     const SsimTargetMoments<T>* target_moments = nullptr);
 
 // Opacity sparsity (METHOD §4.3): Σ_k sigmoid(o_k) / num_initial. Gradient w.r.t. the logits
 // o_k [N], added with `weight`.

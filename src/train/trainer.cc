@@ -1,7 +1,7 @@
 #include "train/trainer.h"
 
+#include "camera/affine_camera.h"
 #include "flow/image_shift.h"
-
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
 #include "train/initialization.h"
@@ -20,6 +20,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <sys/resource.h>
 
@@ -299,6 +300,8 @@ TrainReport RunIterations(const TrainingScene& scene,
   double first_sum = 0;
   int first_count = 0;
   std::deque<double> recent_photometric;  // the last `tail` iterations (early stop included)
+  // Each view's SSIM target moments, filtered on the view's first iteration.
+  std::vector<std::optional<SsimTargetMoments<float>>> target_moments(scene.views.size());
 
   for (int it = state->iteration + 1; it <= options.iterations; ++it) {
     PhaseTimes t;
@@ -339,10 +342,21 @@ TrainReport RunIterations(const TrainingScene& scene,
     const splat::RenderOutput main =
         splat::RasterizeForward(model, view_camera, settings, &main_state);
     t.main_forward = MsSince(t0);
+    // The sun render covers only the window of the enlarged raster that the shadow lookup of
+    // this view's altitude reads (same shadow factor and gradients as the full raster).
     splat::RenderOutput sun;
+    ShadowMapping shadow_mapping = view.shadow;
+    camera::AffineCamera sun_render_camera = sun_camera;
     if (shadows) {
       t0 = Clock::now();
-      sun = splat::RasterizeForward(model, sun_camera, sun_settings, &sun_state);
+      const SunRasterWindow window =
+          ShadowLookupWindow(main.altitude_m, shadow_mapping, sun_camera.width, sun_camera.height);
+      if (window.full_width > 0) {
+        shadow_mapping.window = window;
+        sun_render_camera =
+            camera::CropRaster(sun_camera, window.x0, window.y0, window.width, window.height);
+      }
+      sun = splat::RasterizeForward(model, sun_render_camera, sun_settings, &sun_state);
       t.sun_forward = MsSince(t0);
     }
     camera::AffineCamera perturbed_camera = PerturbedCamera(view_camera, delta_u, delta_v);
@@ -365,7 +379,7 @@ TrainReport RunIterations(const TrainingScene& scene,
     main_grads.dL_daltitude_m = util::ImageF(1, h, w);
     util::ImageF shadow, dL_dshadow;
     if (shadows) {
-      ShadowFactor(main.altitude_m, sun.altitude_m, view.shadow, &shadow);
+      ShadowFactor(main.altitude_m, sun.altitude_m, shadow_mapping, &shadow);
       dL_dshadow = util::ImageF(1, h, w);
     }
     util::ImageF shaded;
@@ -388,12 +402,14 @@ TrainReport RunIterations(const TrainingScene& scene,
     }
     util::ImageF dL_dshifted;
     if (warped) dL_dshifted = util::ImageF(shaded.channels(), h, w);
+    if (!target_moments[v]) target_moments[v] = ComputeSsimTargetMoments(view.target, ssim);
     const PhotometricLossValue photo = PhotometricLoss(warped ? shifted : shaded,
                                                        view.target,
                                                        options.lambda_dssim,
                                                        ssim,
                                                        options.weight_photometric,
-                                                       warped ? &dL_dshifted : &dL_dshaded);
+                                                       warped ? &dL_dshifted : &dL_dshaded,
+                                                       &*target_moments[v]);
     if (warped) {
       const auto tf = Clock::now();
       flow::ApplyImageShiftBackward(dL_dshifted, shift.dx_px, shift.dy_px, &dL_dshaded);
@@ -413,10 +429,10 @@ TrainReport RunIterations(const TrainingScene& scene,
                             shadows ? &dL_dshadow : nullptr,
                             &appearance_grads);
     if (shadows) {
-      sun_grads.dL_daltitude_m = util::ImageF(1, sun_camera.height, sun_camera.width);
+      sun_grads.dL_daltitude_m = util::ImageF(1, sun_render_camera.height, sun_render_camera.width);
       ShadowFactorBackward(main.altitude_m,
                            sun.altitude_m,
-                           view.shadow,
+                           shadow_mapping,
                            dL_dshadow,
                            &main_grads.dL_daltitude_m,
                            &sun_grads.dL_daltitude_m);
@@ -469,7 +485,8 @@ TrainReport RunIterations(const TrainingScene& scene,
 
     // ---- backward through the renders ----
     t0 = Clock::now();
-    // learn-wv: dL/d(offset) = main + perturbed (b is shared) + sun / f (sun b = b / f).
+    // learn-wv: dL/d(offset) = main + perturbed (b is shared) + sun / f (sun b = b / f; the
+    // window's b is b·(full size / window size) + const, camera::CropRaster).
     splat::CameraGrads main_camera_grads, sun_camera_grads, perturbed_camera_grads;
     splat::RasterizeBackward(model,
                              view_camera,
@@ -482,7 +499,7 @@ TrainReport RunIterations(const TrainingScene& scene,
     if (shadows) {
       t0 = Clock::now();
       splat::RasterizeBackward(model,
-                               sun_camera,
+                               sun_render_camera,
                                sun_settings,
                                sun_state,
                                sun_grads,
@@ -528,8 +545,12 @@ TrainReport RunIterations(const TrainingScene& scene,
       if (shadows)
         state->in_shadow_adam[v].Step(camera_hyper, appearance_grads.dL_din_shadow, &app.in_shadow);
       if (learn_wv) {
-        const Eigen::Vector2d g = main_camera_grads.dL_db_uv + perturbed_camera_grads.dL_db_uv +
-                                  sun_camera_grads.dL_db_uv / view.shadow.enlargement;
+        const Eigen::Vector2d sun_window_scale(
+            static_cast<double>(sun_camera.width) / sun_render_camera.width,
+            static_cast<double>(sun_camera.height) / sun_render_camera.height);
+        const Eigen::Vector2d g =
+            main_camera_grads.dL_db_uv + perturbed_camera_grads.dL_db_uv +
+            sun_camera_grads.dL_db_uv.cwiseProduct(sun_window_scale) / view.shadow.enlargement;
         std::vector<double> offset(state->camera_offsets[v].begin(),
                                    state->camera_offsets[v].end());
         state->camera_offset_adam[v].Step(offset_hyper, {g[0], g[1]}, &offset);

@@ -1,9 +1,11 @@
 #include "train/view_consistency.h"
 
+#include "train/banded_scatter.h"
 #include "train/bilinear.h"
 #include "train/reduce.h"
 #include "util/check.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace eogs::train {
@@ -97,21 +99,31 @@ ViewConsistencyValue ViewConsistencyLoss(const util::Image<T>& raw,
     }
   });
   if (need_scatter) {
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        if (!mask[i]) continue;
-        const T u2 = static_cast<T>(PixelCentreNormalized(x, w)) + du * a[i];
-        const T v2 = static_cast<T>(PixelCentreNormalized(y, h)) + dv * a[i];
-        if (grads.dL_dperturbed_altitude)
-          ScatterBilinear(
-              grads.dL_dperturbed_altitude->plane(0), pw, ph, u2, v2, g_sample[i * (1 + d)]);
-        if (grads.dL_dperturbed_raw)
-          for (int c = 0; c < d; ++c)
+    // Perturbed-render rows row y may write: v' = v + δ_v·a is linear in a.
+    const auto target_span = [&](int y) {
+      const auto [lo, hi] = std::minmax_element(a + static_cast<std::size_t>(y) * w,
+                                                a + static_cast<std::size_t>(y + 1) * w);
+      const T v = static_cast<T>(PixelCentreNormalized(y, h));
+      const T v_lo = v + dv * *lo, v_hi = v + dv * *hi;
+      return SampledRowSpan(std::min(v_lo, v_hi), std::max(v_lo, v_hi), ph);
+    };
+    BandedParallelScatter(h, target_span, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * w + x;
+          if (!mask[i]) continue;
+          const T u2 = static_cast<T>(PixelCentreNormalized(x, w)) + du * a[i];
+          const T v2 = static_cast<T>(PixelCentreNormalized(y, h)) + dv * a[i];
+          if (grads.dL_dperturbed_altitude)
             ScatterBilinear(
-                grads.dL_dperturbed_raw->plane(c), pw, ph, u2, v2, g_sample[i * (1 + d) + 1 + c]);
+                grads.dL_dperturbed_altitude->plane(0), pw, ph, u2, v2, g_sample[i * (1 + d)]);
+          if (grads.dL_dperturbed_raw)
+            for (int c = 0; c < d; ++c)
+              ScatterBilinear(
+                  grads.dL_dperturbed_raw->plane(c), pw, ph, u2, v2, g_sample[i * (1 + d) + 1 + c]);
+        }
       }
-    }
+    });
   }
   return value;
 }

@@ -2,6 +2,7 @@
 
 #include "test_scenes.h"
 
+#include "camera/affine_camera.h"
 #include "camera/pixel_convention.h"
 #include "splat/reference_rasterizer.h"
 #include "util/error.h"
@@ -399,6 +400,37 @@ TEST(AltitudeOnly, SameAltitudeOpacityAndGradientsAsTheFullRender) {
     for (float f : gb.dL_dfeatures) ASSERT_EQ(f, 0.0f);
     EXPECT_NEAR(ca.dL_db_uv[0], cb.dL_db_uv[0], 1e-6 * std::max(1.0, std::abs(ca.dL_db_uv[0])));
     EXPECT_NEAR(ca.dL_db_uv[1], cb.dL_db_uv[1], 1e-6 * std::max(1.0, std::abs(ca.dL_db_uv[1])));
+  }
+}
+
+TEST(CropRaster, RendersTheWindowOfTheFullRaster) {
+  // The sun render covers only the window the shadow lookup reads (train/appearance.h): a
+  // render through camera::CropRaster must equal that window of the full render.
+  const camera::AffineCamera cam = TestCamera(72, 56, 30.0);
+  const GaussianModel model = RandomScene(600, 3, 41, cam, 30.0, 0.4, 3.0);
+  const int x0 = 13, y0 = 9, w = 37, h = 29;
+  const camera::AffineCamera crop = camera::CropRaster(cam, x0, y0, w, h);
+  for (const Variant& v : kVariants) {
+    SCOPED_TRACE(v.name);
+    const RenderSettings settings = Settings(3, v.kernel, v.tile_size, v.tight);
+    RenderState full_state, crop_state;
+    const RenderOutput full = RasterizeForward(model, cam, settings, &full_state);
+    const RenderOutput part = RasterizeForward(model, crop, settings, &crop_state);
+    ASSERT_EQ(part.altitude_m.width(), w);
+    ASSERT_EQ(part.altitude_m.height(), h);
+    double sum_opacity = 0;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        const std::size_t j = static_cast<std::size_t>(y0 + y) * cam.width + x0 + x;
+        ASSERT_NEAR(part.altitude_m.data()[i], full.altitude_m.data()[j], 1e-4) << x << "," << y;
+        ASSERT_NEAR(part.opacity.data()[i], full.opacity.data()[j], 1e-5) << x << "," << y;
+        for (int c = 0; c < 3; ++c)
+          ASSERT_NEAR(part.features.plane(c)[i], full.features.plane(c)[j], 1e-5);
+        sum_opacity += part.opacity.data()[i];
+      }
+    }
+    EXPECT_GT(sum_opacity, 0.3 * w * h);  // the window is not empty
   }
 }
 

@@ -67,6 +67,58 @@ TEST(ShadowFactor, GradientsWrtBothAltitudeMapsMatchFiniteDifferences) {
   ExpectGradientMatches(&sun.data(), g_sun.data(), loss, 1e-6, 1e-6, "sun altitude");
 }
 
+// The window of a full raster as its own image.
+ImageD Crop(const ImageD& full, const SunRasterWindow& w) {
+  ImageD crop(1, w.height, w.width);
+  for (int y = 0; y < w.height; ++y)
+    for (int x = 0; x < w.width; ++x)
+      crop.plane(0)[y * w.width + x] = full.plane(0)[(w.y0 + y) * full.width() + w.x0 + x];
+  return crop;
+}
+
+TEST(ShadowFactor, LookupWindowGivesTheFullRastersFactorAndGradients) {
+  // 40 × 30 view, 80 × 60 sun raster, altitudes over 20 m: the lookup reads a sheared part.
+  const ShadowMapping full_mapping = TestMapping();
+  const int w = 40, h = 30, ws = 80, hs = 60;
+  ImageD altitude(1, h, w), sun(1, hs, ws);
+  altitude.data() = RandomValues(altitude.data().size(), 0.0, 20.0, 21);
+  sun.data() = RandomValues(sun.data().size(), 0.0, 25.0, 22);
+  const SunRasterWindow window = ShadowLookupWindow(altitude, full_mapping, ws, hs);
+  ASSERT_EQ(window.full_width, ws);
+  EXPECT_LT(window.width * window.height, ws * hs / 2);  // it is worth it
+  ShadowMapping mapping = full_mapping;
+  mapping.window = window;
+  const ImageD sun_window = Crop(sun, window);
+
+  ImageD l_full, l_window;
+  ShadowFactor(altitude, sun, full_mapping, &l_full);
+  ShadowFactor(altitude, sun_window, mapping, &l_window);
+  int shadowed = 0;
+  for (std::size_t i = 0; i < l_full.data().size(); ++i) {
+    EXPECT_NEAR(l_window.data()[i], l_full.data()[i], 1e-12) << i;
+    shadowed += l_full.data()[i] < 1;
+  }
+  EXPECT_GT(shadowed, 100);
+
+  ImageD dL_dl(1, h, w);
+  dL_dl.data() = RandomValues(dL_dl.data().size(), -1.0, 1.0, 23);
+  ImageD g_alt_full(1, h, w), g_sun_full(1, hs, ws), g_alt(1, h, w),
+      g_sun(1, window.height, window.width);
+  ShadowFactorBackward(altitude, sun, full_mapping, dL_dl, &g_alt_full, &g_sun_full);
+  ShadowFactorBackward(altitude, sun_window, mapping, dL_dl, &g_alt, &g_sun);
+  for (std::size_t i = 0; i < g_alt.data().size(); ++i)
+    EXPECT_NEAR(g_alt.data()[i], g_alt_full.data()[i], 1e-9) << i;
+  // Inside the window the sun-raster gradients agree; outside it the full raster got none.
+  const ImageD g_sun_full_window = Crop(g_sun_full, window);
+  for (std::size_t i = 0; i < g_sun.data().size(); ++i)
+    EXPECT_NEAR(g_sun.data()[i], g_sun_full_window.data()[i], 1e-12) << i;
+  double outside = 0, inside = 0;
+  for (double g : g_sun_full.data()) outside += std::abs(g);
+  for (double g : g_sun_full_window.data()) inside += std::abs(g);
+  EXPECT_GT(inside, 0);
+  EXPECT_NEAR(outside, inside, 1e-9);
+}
+
 TEST(ShadowFactor, SamplingCoordinateTermIsPresent) {
   // With a sun raster that varies in u', the derivative w.r.t. a differs from the direct term.
   ShadowMapping m = TestMapping();

@@ -56,6 +56,23 @@ TEST(Ssim, GradientMatchesFiniteDifferences) {
       &pred.data(), grad.data(), [&] { return Ssim(pred, target); }, 1e-6, 1e-5, "ssim");
 }
 
+TEST(Ssim, CachedTargetMomentsGiveTheSameValueAndGradient) {
+  const ImageD pred = RandomImage(3, 14, 15, 7);
+  const ImageD target = RandomImage(3, 14, 15, 8);
+  SsimOptions options;
+  options.window = 7;
+  const SsimTargetMoments<double> moments = ComputeSsimTargetMoments(target, options);
+  ImageD grad(3, 14, 15), grad_cached(3, 14, 15);
+  const double value = Ssim(pred, target, options, 0.3, &grad);
+  const double cached = Ssim(pred, target, options, 0.3, &grad_cached, &moments);
+  EXPECT_EQ(value, cached);
+  EXPECT_EQ(grad.data(), grad_cached.data());
+  // Moments of another window are refused, not silently used.
+  SsimOptions other = options;
+  other.window = 11;
+  EXPECT_ANY_THROW(Ssim(pred, target, other, 1.0, static_cast<ImageD*>(nullptr), &moments));
+}
+
 TEST(PhotometricLoss, CombinesL1AndDssimWithLambda) {
   ImageD pred = RandomImage(3, 13, 12, 6);
   const ImageD target = RandomImage(3, 13, 12, 7);

@@ -11,8 +11,10 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <malloc.h>
+#include <string>
 #include <vector>
 
 namespace {
@@ -25,16 +27,37 @@ ImageF Random(int c, int h, int w, double lo, double hi, eogs::train::Rng* rng) 
   return img;
 }
 
-double MedianMs(const std::function<void()>& f, int reps = 5) {
-  std::vector<double> t;
-  for (int r = 0; r < reps; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    t.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
+double ProcessCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double Median(std::vector<double> t) {
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
+}
+
+// "wall ms  cpu ms  min wall ms" over `reps` runs: medians, and the fastest run (the steadiest
+// figure on a shared or virtual machine). CPU time adds all threads of the process.
+std::string MedianMs(const std::function<void()>& f, int reps = 15) {
+  std::vector<double> wall, cpu;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = ProcessCpuMs();
+    f();
+    cpu.push_back(ProcessCpuMs() - c0);
+    wall.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  char text[64];
+  std::snprintf(text,
+                sizeof text,
+                "%8.1f %8.1f %8.1f",
+                Median(wall),
+                Median(cpu),
+                *std::min_element(wall.begin(), wall.end()));
+  return text;
 }
 
 }  // namespace
@@ -56,26 +79,33 @@ int main(int argc, char** argv) {
   ImageF grad(3, h, w), l, shaded, gl(1, h, w), ga(1, h, w), gs(1, 2 * h, 2 * w);
   const ViewAppearance app = ViewAppearance::Identity(3);
   AppearanceGrads ag = AppearanceGrads::ZerosLike(app);
-  std::printf("phase (800x800, d=3, %d threads)            median ms\n", eogs::util::MaxThreads());
-  std::printf("photometric fwd+bwd (L1 + SSIM)             %8.1f\n",
-              MedianMs([&] { PhotometricLoss(raw, target, 0.2, {}, 1.0, &grad); }));
-  std::printf("shadow factor fwd                           %8.1f\n",
-              MedianMs([&] { ShadowFactor(alt, sun, m, &l); }));
-  std::printf("shadow factor bwd                           %8.1f\n",
-              MedianMs([&] { ShadowFactorBackward(alt, sun, m, l, &ga, &gs); }));
-  std::printf("appearance fwd+bwd                          %8.1f\n", MedianMs([&] {
+  std::printf("phase (800x800, d=3, %d threads)            wall ms   cpu ms  min ms\n",
+              eogs::util::MaxThreads());
+  std::printf("photometric fwd+bwd (L1 + SSIM)             %s\n",
+              MedianMs([&] { PhotometricLoss(raw, target, 0.2, {}, 1.0, &grad); }).c_str());
+  const SsimTargetMoments<float> moments = ComputeSsimTargetMoments(target);
+  std::printf(
+      "  same, cached target moments (training)    %s\n",
+      MedianMs([&] { PhotometricLoss(raw, target, 0.2, {}, 1.0, &grad, &moments); }).c_str());
+  std::printf("shadow factor fwd                           %s\n",
+              MedianMs([&] { ShadowFactor(alt, sun, m, &l); }).c_str());
+  std::printf("shadow factor bwd                           %s\n",
+              MedianMs([&] { ShadowFactorBackward(alt, sun, m, l, &ga, &gs); }).c_str());
+  std::printf("appearance fwd+bwd                          %s\n",
+              MedianMs([&] {
                 ApplyAppearance(app, raw, &l, &shaded);
                 ApplyAppearanceBackward(app, raw, &l, shaded, &grad, &gl, &ag);
-              }));
-  std::printf("shadow entropy fwd+bwd                      %8.1f\n",
-              MedianMs([&] { ShadowEntropyLoss(l, 0.01, &gl); }));
+              }).c_str());
+  std::printf("shadow entropy fwd+bwd                      %s\n",
+              MedianMs([&] { ShadowEntropyLoss(l, 0.01, &gl); }).c_str());
   ViewConsistencyOptions vc;
   vc.delta_u = 0.005;
   vc.delta_v = -0.004;
   ImageF gp(3, h, w), gpa(1, h, w);
-  std::printf("view consistency fwd+bwd                    %8.1f\n", MedianMs([&] {
+  std::printf("view consistency fwd+bwd                    %s\n",
+              MedianMs([&] {
                 ViewConsistencyLoss(
                     raw, alt, raw, palt, vc, ViewConsistencyGrads<float>{&grad, &ga, &gp, &gpa});
-              }));
+              }).c_str());
   return 0;
 }

@@ -83,6 +83,7 @@ const std::vector<Field>& Fields() {
       {"flow_reduction", &TrainOptions::flow_reduction},
       {"flow_max_shift_px", &TrainOptions::flow_max_shift_px},
       {"flow_start_iteration", &TrainOptions::flow_start_iteration},
+      {"flow_anchor_first_view", &TrainOptions::flow_anchor_first_view},
       {"learn_wv", &TrainOptions::learn_wv},
       {"learn_wv_start_iteration", &TrainOptions::learn_wv_start_iteration},
   };

@@ -74,15 +74,15 @@ struct TrainOptions {
 
   // ---- shadow mapping (METHOD §3.5) ----
   int shadow_start_iteration = 500;  // active when iteration > this (reference: 1000)
-  double shadow_slope_per_m = 0.4;    // l = exp(slope·min(Δ, 0)), > 0
-  double sun_enlargement = 2.0;       // sun raster covers f × the footprint, >= 1
-  double sun_render_scale = 1.0;      // sun raster pixels per view pixel (1 = reference), (0, 1]
+  double shadow_slope_per_m = 0.4;   // l = exp(slope·min(Δ, 0)), > 0
+  double sun_enlargement = 2.0;      // sun raster covers f × the footprint, >= 1
+  double sun_render_scale = 1.0;     // sun raster pixels per view pixel (1 = reference), (0, 1]
   double out_of_frame_altitude_m = -100.0;  // sampled altitude outside a raster
 
   // ---- view consistency (METHOD §4.2) ----
   int consistency_start_iteration = 500;  // active when iteration > this (reference: 1000)
-  double perturbation_extent = 0.01;       // δ = clip(N(0, 1), −1, 1) × extent, per metre
-  double consistency_tolerance_m = 0.30;   // mask |a − a_s| < tolerance
+  double perturbation_extent = 0.01;      // δ = clip(N(0, 1), −1, 1) × extent, per metre
+  double consistency_tolerance_m = 0.30;  // mask |a − a_s| < tolerance
   // Perturbed raster pixels per view pixel along each axis (1 = the reference), (0, 1]: the
   // perturbed render is sampled at normalised coordinates, so a coarser one is a blurred target.
   double consistency_render_scale = 1.0;
@@ -112,6 +112,11 @@ struct TrainOptions {
   std::string flow_reduction = "median";   // "median" or "mean" of the DIS flow field
   double flow_max_shift_px = 5.0;          // applied when (|dx| + |dy|)/2 < this, > 0
   int flow_start_iteration = 1500;         // active when iteration > this
+  // The first training view gets no flow correction and so fixes the frame (as a bundle
+  // adjustment fixes one camera). Without it the model and every view's shift are free to move
+  // together, and any bias of the estimator makes them drift: on JAX_068's raw RPCs all 8
+  // views' shifts ramped to 3–5 px over iterations 1500–2300. Off: the reference.
+  bool flow_anchor_first_view = false;
 
   // ---- learn-wv (METHOD §6.8) ----
   // A learnable offset (b_u, b_v) per training view, added to its affine camera; trained with

@@ -1,7 +1,8 @@
 #include "train/trainer.h"
 
-#include "camera/affine_camera.h"
 #include "flow/image_shift.h"
+
+#include "camera/affine_camera.h"
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
 #include "train/initialization.h"
@@ -390,7 +391,9 @@ TrainReport RunIterations(const TrainingScene& scene,
     bool warped = false;
     flow::ImageShift shift;
     util::ImageF shifted;
-    if (flow_on && it > options.flow_start_iteration) {
+    const bool flow_this_view =
+        flow_on && it > options.flow_start_iteration && !(options.flow_anchor_first_view && v == 0);
+    if (flow_this_view) {
       const auto tf = Clock::now();
       shift = flow::EstimateImageShift(view.target, shaded, flow_options);
       state->flow_shifts[v] = ViewFlowShift{shift.dx_px, shift.dy_px, shift.accepted, it};
@@ -586,7 +589,7 @@ TrainReport RunIterations(const TrainingScene& scene,
               {"loss", LossJson(terms)},
               {"num_gaussians", state->model.size()},
               {"time_ms", t.AsMap()}};
-    if (flow_on && it > options.flow_start_iteration) {
+    if (flow_this_view) {
       line["flow_shift_px"] = {shift.dx_px, shift.dy_px};
       line["flow_accepted"] = shift.accepted;
     }

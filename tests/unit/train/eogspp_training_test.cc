@@ -192,6 +192,33 @@ TEST(FlowTraining, ShiftsAreLoggedAndWrittenIntoCameras) {
   EXPECT_EQ(run.flow_shifts[0].dx_px, cameras["views"][0]["flow_shift_px"][0].get<double>());
 }
 
+TEST(FlowTraining, TheAnchorViewGetsNoShift) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(40);
+  o.flow_estimator = "dis";
+  o.flow_start_iteration = 20;
+  o.flow_anchor_first_view = true;
+  const TrainingScene scene = testing::SyntheticScene(o, 64);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  Train(scene, o, control);
+  int anchor_lines = 0, shifted_lines = 0;
+  for (const Json& line : ReadLog(dir / "train_log.jsonl")) {
+    if (line["iteration"].get<int>() <= 20) continue;
+    if (line["view"] == scene.views[0].name) {
+      ++anchor_lines;
+      EXPECT_FALSE(line.contains("flow_shift_px")) << line.dump();
+    } else {
+      shifted_lines += line.contains("flow_shift_px");
+    }
+  }
+  EXPECT_GT(anchor_lines, 0);
+  EXPECT_EQ(shifted_lines, 20 - anchor_lines);
+  const TrainedRun run = LoadTrainedRun(dir.path().string());
+  EXPECT_EQ(run.flow_shifts[0].iteration, 0);  // never estimated
+  EXPECT_GT(run.flow_shifts[1].iteration, 20);
+}
+
 TEST(LearnWv, RecoversAKnownCameraOffset) {
   // The ground-truth model with frozen Gaussians (all Gaussian learning rates 0): the target of
   // view 1 is rendered through its camera, but the camera handed to training is off by

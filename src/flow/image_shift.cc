@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <utility>
 #include <vector>
 
@@ -35,6 +36,48 @@ float Quantile(std::vector<float> values, double q) {
   return values[static_cast<std::size_t>(k)];
 }
 
+// The values at fractions q_low and q_high of the sorted finite values of a and b together, as
+// Quantile on their concatenation, without sorting it: a histogram of 4096 bins between the
+// extremes finds the bin of each rank, and a selection within that bin gives the exact value.
+std::pair<float, float> JointQuantiles(const std::vector<float>& a,
+                                       const std::vector<float>& b,
+                                       double q_low,
+                                       double q_high) {
+  float lo = INFINITY, hi = -INFINITY;
+  std::size_t n = 0;
+  for (const auto* v : {&a, &b})
+    for (float x : *v)
+      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x), ++n;
+  if (n == 0) return {0.0f, 0.0f};
+  if (!(hi > lo)) return {lo, lo};
+  constexpr int kBins = 4096;
+  const double scale = kBins / (static_cast<double>(hi) - lo);
+  const auto bin_of = [&](float x) {
+    return std::min(kBins - 1, static_cast<int>((static_cast<double>(x) - lo) * scale));
+  };
+  std::vector<std::size_t> count(kBins, 0);
+  for (const auto* v : {&a, &b})
+    for (float x : *v)
+      if (std::isfinite(x)) ++count[bin_of(x)];
+  const auto value_at_rank = [&](std::size_t k) {
+    int bin = 0;
+    std::size_t below = 0;  // values in bins before `bin`
+    while (below + count[bin] <= k) below += count[bin++];
+    std::vector<float> in_bin;
+    in_bin.reserve(count[bin]);
+    for (const auto* v : {&a, &b})
+      for (float x : *v)
+        if (std::isfinite(x) && bin_of(x) == bin) in_bin.push_back(x);
+    const auto r = static_cast<std::ptrdiff_t>(k - below);
+    std::nth_element(in_bin.begin(), in_bin.begin() + r, in_bin.end());
+    return in_bin[static_cast<std::size_t>(r)];
+  };
+  const auto rank = [&](double q) {
+    return static_cast<std::size_t>(q * static_cast<double>(n - 1));
+  };
+  return {value_at_rank(rank(q_low)), value_at_rank(rank(q_high))};
+}
+
 cv::Mat ToEightBit(const std::vector<float>& gray, int h, int w, float low, float high) {
   cv::Mat out(h, w, CV_8UC1);
   const float scale = 255.0f / (high - low);
@@ -50,15 +93,23 @@ cv::Mat ToEightBit(const std::vector<float>& gray, int h, int w, float low, floa
 }
 
 // Weighted median (the smallest value whose cumulative weight reaches half the total) or
-// weighted mean of `values`.
-double Reduce(std::vector<std::pair<float, float>> values,
-              ShiftReduction reduction,
-              bool unit_weights) {
-  if (unit_weights && reduction == ShiftReduction::kMedian) {  // O(n) selection, no sort
-    const auto k = static_cast<std::ptrdiff_t>((values.size() - 1) / 2);
-    std::nth_element(values.begin(), values.begin() + k, values.end());
-    return values[static_cast<std::size_t>(k)].first;
+// weighted mean of `flow`; `weights` empty means unit weights.
+double Reduce(const std::vector<float>& flow,
+              const std::vector<float>& weights,
+              ShiftReduction reduction) {
+  if (weights.empty()) {
+    if (reduction == ShiftReduction::kMedian) {  // O(n) selection, no sort
+      std::vector<float> copy = flow;
+      const auto k = static_cast<std::ptrdiff_t>((copy.size() - 1) / 2);
+      std::nth_element(copy.begin(), copy.begin() + k, copy.end());
+      return copy[static_cast<std::size_t>(k)];
+    }
+    double sum = 0;
+    for (float v : flow) sum += v;
+    return sum / static_cast<double>(flow.size());
   }
+  std::vector<std::pair<float, float>> values(flow.size());
+  for (std::size_t i = 0; i < flow.size(); ++i) values[i] = {flow[i], weights[i]};
   double total = 0;
   for (const auto& [v, wt] : values) total += wt;
   if (reduction == ShiftReduction::kMean) {
@@ -93,40 +144,36 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
                          const ShiftOptions& options,
                          const util::ImageF* weights) {
   ImageShift shift;
-  std::vector<float> both;
-  both.reserve(obs.size() + ren.size());
-  for (const auto* g : {&obs, &ren})
-    for (float v : *g)
-      if (std::isfinite(v)) both.push_back(v);
-  const float low = Quantile(both, 0.005);
-  const float high = Quantile(std::move(both), 0.995);
+  const auto [low, high] = JointQuantiles(obs, ren, 0.005, 0.995);
   if (!(high > low)) return shift;  // constant images: no texture, no shift
   const cv::Mat obs8 = ToEightBit(obs, h, w, low, high);
   const cv::Mat ren8 = ToEightBit(ren, h, w, low, high);
   cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(OpenCvPreset(options.dis_preset));
   cv::Mat flow;  // CV_32FC2: obs(p) ≈ ren(p + flow(p))
   dis->calc(obs8, ren8, flow);
-  std::vector<std::pair<float, float>> fx, fy;
+  std::vector<float> fx, fy, wts;  // the flow of the usable pixels and their weights
   fx.reserve(static_cast<std::size_t>(h) * w);
   fy.reserve(static_cast<std::size_t>(h) * w);
+  if (weights) wts.reserve(static_cast<std::size_t>(h) * w);
   const int b = options.border_px;
   for (int y = b; y < h - b; ++y) {
     const auto* row = flow.ptr<cv::Vec2f>(y);
     for (int x = b; x < w - b; ++x) {
       const float wt = weights ? weights->at(0, y, x) : 1.0f;
       if (!(wt > 0) || !std::isfinite(row[x][0]) || !std::isfinite(row[x][1])) continue;
-      fx.emplace_back(row[x][0], wt);
-      fy.emplace_back(row[x][1], wt);
+      fx.push_back(row[x][0]);
+      fy.push_back(row[x][1]);
+      if (weights) wts.push_back(wt);
     }
   }
   if (fx.empty()) return shift;
   shift.num_pixels = static_cast<std::int64_t>(fx.size());
-  shift.dx_px = Reduce(fx, options.reduction, weights == nullptr);
-  shift.dy_px = Reduce(fy, options.reduction, weights == nullptr);
+  shift.dx_px = Reduce(fx, wts, options.reduction);
+  shift.dy_px = Reduce(fy, wts, options.reduction);
   std::vector<float> deviation(fx.size());
   for (std::size_t i = 0; i < fx.size(); ++i)
-    deviation[i] = static_cast<float>(std::abs(fx[i].first - shift.dx_px) +
-                                      std::abs(fy[i].first - shift.dy_px));
+    deviation[i] =
+        static_cast<float>(std::abs(fx[i] - shift.dx_px) + std::abs(fy[i] - shift.dy_px));
   shift.spread_px = Quantile(std::move(deviation), 0.5);
   shift.response = 1.0;
   return shift;

@@ -115,7 +115,8 @@ struct TrainOptions {
   // The first training view gets no flow correction and so fixes the frame (as a bundle
   // adjustment fixes one camera). Without it the model and every view's shift are free to move
   // together, and any bias of the estimator makes them drift: on JAX_068's raw RPCs all 8
-  // views' shifts ramped to 3–5 px over iterations 1500–2300. Off: the reference.
+  // views' shifts ramped to 3–5 px over iterations 1500–2300. Off (the reference): measured on
+  // the same run, anchoring slowed the drift but scored worse (nadir 1.31 vs 1.19 m).
   bool flow_anchor_first_view = false;
 
   // ---- learn-wv (METHOD §6.8) ----

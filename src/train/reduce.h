@@ -27,17 +27,9 @@ std::array<double, K> DeterministicSum(std::size_t n, std::size_t grain, const B
 
 // Σ values[0, n) in double with 4 interleaved partial sums, added in a fixed order at the end:
 // deterministic, and vectorisable (a per-element `double acc += x` chain keeps the loop that
-// produces x scalar; write x to a buffer and sum it with this instead).
-inline double SumAsDouble(const float* values, std::size_t n) {
-  double lanes[4] = {0, 0, 0, 0};
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4)
-    for (int k = 0; k < 4; ++k) lanes[k] += values[i + k];
-  for (; i < n; ++i) lanes[i % 4] += values[i];
-  return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-}
-
-inline double SumAsDouble(const double* values, std::size_t n) {
+// produces x scalar; write x to a buffer and sum it with this instead). T: float or double.
+template <typename T>
+double SumAsDouble(const T* values, std::size_t n) {
   double lanes[4] = {0, 0, 0, 0};
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4)

@@ -167,12 +167,13 @@ double Ssim(const util::Image<T>& pred,
 
   // Per channel: moments μx, μy, E[x²], E[y²], E[xy] (the 5 filtered maps of Wang et al.); the
   // target's two come from `target_moments` when given.
-  std::vector<T> xx(plane), xy(plane), tmp(plane);
-  std::vector<T> mx(plane), exx(plane), exy(plane), own_my, own_eyy;
+  SsimTargetMoments<T> own_moments;
   if (!target_moments) {
-    own_my.resize(plane);
-    own_eyy.resize(plane);
+    own_moments = ComputeSsimTargetMoments(target, options);
+    target_moments = &own_moments;
   }
+  std::vector<T> xx(plane), xy(plane), tmp(plane);
+  std::vector<T> mx(plane), exx(plane), exy(plane);
   std::vector<T> d_mx, d_exx, d_exy;
   if (dSsim_dpred) {
     d_mx.resize(plane);
@@ -183,13 +184,8 @@ double Ssim(const util::Image<T>& pred,
   for (int c = 0; c < pred.channels(); ++c) {
     const T* x = pred.plane(c);
     const T* y = target.plane(c);
-    const T* my = target_moments ? target_moments->mean.plane(c) : own_my.data();
-    const T* eyy = target_moments ? target_moments->mean_square.plane(c) : own_eyy.data();
-    if (!target_moments) {
-      Product(y, y, plane, xx.data());  // y² (xx is scratch until x² below)
-      GaussianFilter(y, h, w, kernel, tmp.data(), own_my.data());
-      GaussianFilter(xx.data(), h, w, kernel, tmp.data(), own_eyy.data());
-    }
+    const T* my = target_moments->mean.plane(c);
+    const T* eyy = target_moments->mean_square.plane(c);
     Product(x, x, plane, xx.data());
     Product(x, y, plane, xy.data());
     GaussianFilter(x, h, w, kernel, tmp.data(), mx.data());
@@ -231,8 +227,7 @@ double Ssim(const util::Image<T>& pred,
       GaussianFilter(d_exy.data(), h, w, kernel, tmp.data(), exy.data());
       T* g = dSsim_dpred->plane(c);
       util::ParallelFor(plane, 1 << 14, [=](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-          g[i] += mx_p[i] + 2 * x[i] * exx_p[i] + y[i] * exy_p[i];
+        for (std::size_t i = b; i < e; ++i) g[i] += mx_p[i] + 2 * x[i] * exx_p[i] + y[i] * exy_p[i];
       });
     }
   }

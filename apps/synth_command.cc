@@ -32,6 +32,14 @@ class SynthCommand : public Command {
     app.add_option(
            "--gsd", options_.gsd_m, "Image GSD perpendicular to the line of sight, metres (0, 5]")
         ->capture_default_str();
+    app.add_option("--building-cover",
+                   options_.scene.building_cover,
+                   "Fraction of the area under buildings the generator aims for [0, 0.6]")
+        ->capture_default_str();
+    app.add_option("--max-building-height",
+                   options_.scene.max_building_height_m,
+                   "Tallest building above its ground, metres [5, 200]")
+        ->capture_default_str();
     app.add_option("--views", options_.num_views, "Number of dates / views [1, 99]")
         ->capture_default_str();
     app.add_option("--seed", options_.seed, "Random seed (same seed, same bytes)")

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 
 namespace eogs::synth {
 namespace {
@@ -33,13 +34,14 @@ struct Rgb {
 // A rotated rectangle: centre, half sizes along its own axes, rotation (radians, from east).
 struct Footprint {
   double cx, cy, half_u, half_v, angle;
-  // Coordinates of (x, y) in the rectangle's frame (u along the long axis).
-  void Local(double x, double y, double* u, double* v) const {
-    const double c = std::cos(angle), s = std::sin(angle);
-    *u = (x - cx) * c + (y - cy) * s;
-    *v = -(x - cx) * s + (y - cy) * c;
-  }
   double Radius() const { return std::hypot(half_u, half_v); }
+  // Half sides of the axis-aligned bounding box (east, north).
+  double HalfExtentX() const {
+    return std::abs(std::cos(angle)) * half_u + std::abs(std::sin(angle)) * half_v;
+  }
+  double HalfExtentY() const {
+    return std::abs(std::sin(angle)) * half_u + std::abs(std::cos(angle)) * half_v;
+  }
 };
 
 class SceneBuilder {
@@ -96,14 +98,17 @@ class SceneBuilder {
                               0.4 * ValueNoise(o_.seed ^ (salt + 1), x, y, 0.6));
   }
 
-  // The marker sits in the south-west quarter of the square, with a dark border of half its size
-  // and a flat reserved zone around it; its edges fall on cell boundaries.
+  // The marker sits in the south-east corner of the square (north-east in the southern
+  // hemisphere), with a dark border of half its size and a flat reserved zone around it; its
+  // edges fall on cell boundaries. Late-morning shadows point away from that corner, so the rest
+  // of the square can be built up (ClearOfMarker).
   void PlaceMarker() {
     const double c = o_.cell_m;
     // At most a fifth of the scene, so small scenes keep room around it.
     const double size = std::round(std::min(o_.marker_size_m, 0.2 * o_.size_m) / c) * c;
-    const double west = std::round(0.12 * o_.size_m / c) * c;
-    const double south = std::round(0.12 * o_.size_m / c) * c;
+    // The reserved zone (half side `size` around the centre) touches the square's edges.
+    const double west = std::round((o_.size_m - 1.5 * size) / c) * c;
+    const double south = std::round((o_.utm_north ? 0.5 * size : o_.size_m - 1.5 * size) / c) * c;
     s_.marker.west_m = o_.origin_easting_m + west;
     s_.marker.east_m = s_.marker.west_m + size;
     s_.marker.south_m = o_.origin_northing_m + south;
@@ -141,26 +146,32 @@ class SceneBuilder {
         const double h = (1 - w) * s_.marker.height_m + w * RawTerrain(x, y);
         s_.ground_m.at(0, row, col) = static_cast<float>(h);
         s_.height_m.at(0, row, col) = static_cast<float>(h);
+        // Lawn with worn, dry patches (~9 m across) and a grain at 3 m and 0.6 m: real ground at
+        // 0.3-0.5 m GSD has this much texture, and the matching needs it.
         const double t =
-            Texture(0x6A, x, y, 0.25) * (1 + 0.15 * ValueNoise(o_.seed ^ 0x6B, x, y, 25));
+            Texture(0x6A, x, y, 0.35) * (1 + 0.15 * ValueNoise(o_.seed ^ 0x6B, x, y, 25));
+        const double dry = std::clamp(0.5 + 1.2 * ValueNoise(o_.seed ^ 0x6C, x, y, 9.0), 0.0, 1.0);
         SetAlbedo(row,
                   col,
-                  {static_cast<float>(0.07 * t),
-                   static_cast<float>(0.15 * t),
-                   static_cast<float>(0.06 * t)});
+                  {static_cast<float>((0.07 + 0.13 * dry) * t),
+                   static_cast<float>((0.15 + 0.04 * dry) * t),
+                   static_cast<float>((0.06 + 0.07 * dry) * t)});
         s_.material.at(0, row, col) = static_cast<std::uint8_t>(Material::kGrass);
       }
     }
   }
 
-  // Two roads each way across the domain, 9 m wide, with a dashed centre line.
+  // Roads across the domain each way, 9 m wide, with a dashed centre line: one per ~128 m of the
+  // square's side (so a small square is not mostly road).
   void MakeRoads() {
     const double width = 9.0;
+    const int per_axis = std::max(1, static_cast<int>(std::lround(o_.size_m / 128.0)));
+    const double band = 1.0 / per_axis;
     for (int axis = 0; axis < 2; ++axis) {
-      for (int k = 0; k < 2; ++k) {
+      for (int k = 0; k < per_axis; ++k) {
         double pos = 0;
         for (int attempt = 0; attempt < 50; ++attempt) {
-          pos = rng_.Uniform(0.2, 0.45) * o_.size_m + k * 0.5 * o_.size_m;
+          pos = (rng_.Uniform(0.4, 0.9) + k) * band * o_.size_m;
           const double marker_pos = axis == 0 ? marker_y_ : marker_x_;
           if (std::abs(pos - marker_pos) > marker_reserve_ + width) break;
         }
@@ -222,22 +233,45 @@ class SceneBuilder {
     }
   }
 
+  // True when an object of bounding half sides (half_x, half_y) and `height` centred at (x, y) (metres from the square's
+  // south-west corner) cannot shadow the marker's zone. The generated dates are late-morning
+  // passes, so the sun stands between east and south (north in the southern hemisphere) at 32
+  // degrees or more at the default origin's latitude (30.3 N; farther from the equator winter
+  // shadows are longer than this allows): shadows point between west and north (west and south) and are at most 1.6
+  // times the height long. An object wholly on the far side of the zone in those directions is
+  // always clear; any other needs 3 m plus 1.6 times its height between them.
+  bool ClearOfMarker(double x, double y, double half_x, double half_y, double height) const {
+    const double zone = marker_reserve_ + 3.0;
+    const bool west = x + half_x < marker_x_ - zone;
+    const bool beyond =
+        o_.utm_north ? y - half_y > marker_y_ + zone : y + half_y < marker_y_ - zone;
+    if (west || beyond) return true;
+    const double gap = std::max(std::abs(x - marker_x_) - half_x, std::abs(y - marker_y_) - half_y) -
+                       marker_reserve_;
+    return gap >= 3.0 + 1.6 * height;
+  }
+
   // Rotated rectangular buildings with flat or gable roofs, kept clear of roads, the marker and
-  // each other (3 m); the first one is the tallest.
+  // each other (2 m), drawn until they cover `building_cover` of the square; the first one is the
+  // tallest.
   void MakeBuildings() {
-    const double domain = o_.size_m + 2 * o_.domain_margin_m;
-    const int attempts = static_cast<int>(400 * (domain * domain) / (350.0 * 350.0));
     static const Rgb kRoofColours[] = {{0.30f, 0.30f, 0.31f},
                                        {0.16f, 0.16f, 0.17f},
                                        {0.55f, 0.55f, 0.53f},
                                        {0.34f, 0.19f, 0.13f},
                                        {0.42f, 0.40f, 0.36f},
                                        {0.22f, 0.25f, 0.30f}};
-    for (int a = 0; a < attempts; ++a) {
+    const double square_cells = (o_.size_m / o_.cell_m) * (o_.size_m / o_.cell_m);
+    const double target_cells = o_.building_cover * square_cells;
+    // ~200 m^2 per small and ~800 m^2 per large footprint: 60 attempts per building needed.
+    const int attempts = static_cast<int>(400 * o_.building_cover *
+                                          std::pow(o_.size_m + 2 * o_.domain_margin_m, 2) / 380.0);
+    double covered_cells = 0;  // building cells inside the square
+    for (int a = 0; a < attempts && covered_cells < target_cells; ++a) {
       Footprint f;
       f.cx = rng_.Uniform(-o_.domain_margin_m + 10, o_.size_m + o_.domain_margin_m - 10);
       f.cy = rng_.Uniform(-o_.domain_margin_m + 10, o_.size_m + o_.domain_margin_m - 10);
-      const bool large = rng_.Uniform() < 0.3;
+      const bool large = rng_.Uniform() < 0.4;
       f.half_u = 0.5 * (large ? rng_.Uniform(25, 45) : rng_.Uniform(9, 22));
       f.half_v = 0.5 * (large ? rng_.Uniform(15, 30) : rng_.Uniform(7, 14));
       f.angle = rng_.Uniform() < 0.5 ? 0.0 : rng_.Uniform(-0.5, 0.5);
@@ -246,23 +280,32 @@ class SceneBuilder {
                       : r < 0.6             ? rng_.Uniform(4, 10)
                       : r < 0.9             ? rng_.Uniform(10, 22)
                                             : rng_.Uniform(22, o_.max_building_height_m);
+      height = std::min(height, o_.max_building_height_m);
       const bool gable = height < 15 && rng_.Uniform() < 0.5;
       const double pitch = rng_.Uniform(0.35, 0.6);  // radians
       const Rgb colour = kRoofColours[rng_.Int(0, 5)];
-      // Keep buildings (and most of their shadows) off the marker.
-      if (std::max(std::abs(f.cx - marker_x_), std::abs(f.cy - marker_y_)) - f.Radius() <
-          marker_reserve_ + 15.0)
-        continue;
-      if (!IsFree(f, 3.0)) continue;
+      const double ridge = gable ? std::min(std::tan(pitch) * f.half_v, 6.0) : 0.0;
+      // A footprint that does not fit is shrunk (down to ~9 m x 7 m) before it is given up.
+      bool fits = false;
+      for (int shrink = 0; shrink < 4 && !fits; ++shrink) {
+        if (shrink > 0) {
+          if (f.half_u * 0.8 < 4.5 || f.half_v * 0.8 < 3.5) break;
+          f.half_u *= 0.8;
+          f.half_v *= 0.8;
+        }
+        fits = ClearOfMarker(f.cx, f.cy, f.HalfExtentX(), f.HalfExtentY(), height + ridge) &&
+               IsFree(f, 2.0);
+      }
+      if (!fits) continue;
       // Base on the lowest ground under the footprint, like a building on a levelled pad.
       double base = 1e9;
       ForEachCell(f, 0.0, [&](int row, int col, double, double) {
         base = std::min(base, static_cast<double>(s_.ground_m.at(0, row, col)));
       });
-      const double ridge = std::min(std::tan(pitch) * f.half_v, 6.0);
+      const double roof_ridge = gable ? std::min(std::tan(pitch) * f.half_v, 6.0) : 0.0;
       ForEachCell(f, 0.0, [&](int row, int col, double, double v) {
         double h = base + height;
-        if (gable) h += ridge * (1.0 - std::abs(v) / f.half_v);
+        if (gable) h += roof_ridge * (1.0 - std::abs(v) / f.half_v);
         const double x = X(col), y = Y(row);
         s_.height_m.at(0, row, col) = static_cast<float>(h);
         const double t = Texture(0x30 + s_.num_buildings, x, y, 0.08);
@@ -274,21 +317,33 @@ class SceneBuilder {
         s_.material.at(0, row, col) = static_cast<std::uint8_t>(Material::kRoof);
         s_.class_code.at(0, row, col) = kClassBuilding;
         occupied_.at(0, row, col) = 2;
+        if (x >= 0 && x < o_.size_m && y >= 0 && y < o_.size_m) ++covered_cells;
       });
       ++s_.num_buildings;
     }
+    s_.building_fraction = covered_cells / square_cells;
   }
 
+  // Calls fn(row, col, u, v) for the cells whose centre lies in the footprint grown by `grow`
+  // metres ((u, v): the centre in the footprint's frame, u along half_u, metres); a callback
+  // that returns bool stops the walk by returning false.
   template <typename Fn>
   void ForEachCell(const Footprint& f, double grow, Fn fn) const {
-    const double rad = f.Radius() + grow;
-    const int c0 = std::max(0, Col(f.cx - rad)), c1 = std::min(s_.cols - 1, Col(f.cx + rad));
-    const int r0 = std::max(0, Row(f.cy + rad)), r1 = std::min(s_.rows - 1, Row(f.cy - rad));
+    const double ext_x = f.HalfExtentX() + grow, ext_y = f.HalfExtentY() + grow;
+    const int c0 = std::max(0, Col(f.cx - ext_x)), c1 = std::min(s_.cols - 1, Col(f.cx + ext_x));
+    const int r0 = std::max(0, Row(f.cy + ext_y)), r1 = std::min(s_.rows - 1, Row(f.cy - ext_y));
+    const double c = std::cos(f.angle), s = std::sin(f.angle);
     for (int row = r0; row <= r1; ++row) {
+      const double dy = Y(row) - f.cy;
       for (int col = c0; col <= c1; ++col) {
-        double u, v;
-        f.Local(X(col), Y(row), &u, &v);
-        if (std::abs(u) <= f.half_u + grow && std::abs(v) <= f.half_v + grow) fn(row, col, u, v);
+        const double dx = X(col) - f.cx;
+        const double u = dx * c + dy * s, v = -dx * s + dy * c;
+        if (std::abs(u) > f.half_u + grow || std::abs(v) > f.half_v + grow) continue;
+        if constexpr (std::is_same_v<decltype(fn(row, col, u, v)), bool>) {
+          if (!fn(row, col, u, v)) return;
+        } else {
+          fn(row, col, u, v);
+        }
       }
     }
   }
@@ -296,7 +351,8 @@ class SceneBuilder {
   bool IsFree(const Footprint& f, double clearance) const {
     bool free = true;
     ForEachCell(f, clearance, [&](int row, int col, double, double) {
-      if (occupied_.at(0, row, col) != 0) free = false;
+      free = occupied_.at(0, row, col) == 0;
+      return free;
     });
     return free;
   }
@@ -312,9 +368,7 @@ class SceneBuilder {
       const double crown_top = rng_.Uniform(5.0, 14.0);
       const double crown_depth = std::min(crown_top - 1.5, rng_.Uniform(1.2, 1.8) * radius);
       const std::uint64_t tree_seed = rng_.Next();
-      if (std::max(std::abs(cx - marker_x_), std::abs(cy - marker_y_)) - radius <
-          marker_reserve_ + 15.0)
-        continue;
+      if (!ClearOfMarker(cx, cy, radius, radius, crown_top)) continue;
       const int cc = Col(cx), cr = Row(cy);
       if (cc < 0 || cr < 0 || cc >= s_.cols || cr >= s_.rows) continue;
       // The trunk must stand on grass, and no building or marker may be under the crown.
@@ -404,6 +458,10 @@ void SceneOptions::Check() const {
           "max_building_height_m",
           max_building_height_m,
           "a height in [5, 200] m");
+  Require(building_cover >= 0 && building_cover <= 0.6,
+          "building_cover",
+          building_cover,
+          "a fraction of the area in [0, 0.6]");
   Require(marker_size_m >= 4 * cell_m,
           "marker_size_m",
           marker_size_m,

@@ -46,6 +46,11 @@ struct SceneOptions {
   double ground_height_m = -25;       // mean ellipsoidal ground height, metres
   double terrain_relief_m = 1.5;      // amplitude of the gentle terrain undulation, metres [0, 20]
   double max_building_height_m = 40;  // tallest building, metres [5, 200]
+  // Fraction of the square's area under building footprints that the generator aims for,
+  // [0, 0.6] (JAX_068's truth: 0.43 building of all cells); buildings are drawn until it is
+  // reached or a maximum number of attempts is spent (roads, lots, the marker and the 3 m
+  // spacing make more than ~0.45 unreachable).
+  double building_cover = 0.35;
   double marker_size_m = 12;  // bright square side, metres (>= 4 cells, capped at size_m / 5);
                               // a dark border of half that surrounds it
   std::uint64_t seed = 1;
@@ -80,6 +85,7 @@ struct Scene {
   std::vector<ParkingStall> stalls;
   CornerMarker marker;
   int num_buildings = 0, num_trees = 0;
+  double building_fraction = 0;  // of the square's cells under building footprints
   float min_height_m = 0, max_height_m = 0;
 
   // UTM easting/northing of a continuous cell coordinate (col, row), integers = cell centres.

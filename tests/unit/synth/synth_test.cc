@@ -100,6 +100,34 @@ TEST(SceneTest, HasBuildingsTreesAndAFlatMarker) {
   EXPECT_NE(GenerateScene(o).height_m.data(), a.height_m.data());
 }
 
+// The building cover the generator reports is the class raster's, and it approaches the target
+// (roads, a lot, the marker and the 2 m spacing keep it below); 0 builds nothing.
+TEST(SceneTest, BuildingCoverFollowsTheOptionAndMatchesTheClassRaster) {
+  SceneOptions o;
+  o.size_m = 128;
+  o.seed = 5;
+  for (double cover : {0.0, 0.15, 0.35}) {
+    SCOPED_TRACE(cover);
+    o.building_cover = cover;
+    const Scene s = GenerateScene(o);
+    const int margin = static_cast<int>(std::lround(o.domain_margin_m / o.cell_m));
+    const int n = static_cast<int>(std::lround(o.size_m / o.cell_m));
+    long buildings = 0;
+    for (int row = margin; row < margin + n; ++row)
+      for (int col = margin; col < margin + n; ++col)
+        buildings += s.class_code.at(0, row, col) == kClassBuilding;
+    EXPECT_DOUBLE_EQ(s.building_fraction, static_cast<double>(buildings) / (double(n) * n));
+    if (cover == 0) {
+      EXPECT_EQ(s.num_buildings, 0);
+    } else {
+      EXPECT_GT(s.building_fraction, 0.6 * cover);
+      EXPECT_LT(s.building_fraction, cover + 0.03);  // one building past the target at most
+    }
+  }
+  o.building_cover = 0.7;
+  EXPECT_THROW(GenerateScene(o), ConfigError);
+}
+
 TEST(RpcFitTest, ResidualOnAnIndependentGridIsBelowAHundredthOfAPixel) {
   for (const SyntheticView& v : SmallDataset().views) {
     SCOPED_TRACE(v.name);

@@ -82,7 +82,8 @@ Json ExtraStateJson(const TrainState& state) {
     shifts.push_back({{"dx_px", f.dx_px},
                       {"dy_px", f.dy_px},
                       {"accepted", f.accepted},
-                      {"iteration", f.iteration}});
+                      {"iteration", f.iteration},
+                      {"estimate_px", {f.estimate_dx_px, f.estimate_dy_px}}});
   for (const auto& o : state.camera_offsets) offsets.push_back(o);
   for (const AdamState<double>& a : state.camera_offset_adam)
     adams.push_back({{"m", a.first_moment()}, {"v", a.second_moment()}, {"step", a.step()}});
@@ -102,11 +103,17 @@ void ReadExtraState(const Json& j, std::size_t num_views, const std::string& pat
                                                     : e.at("best").get<double>();
     s->early_stopping.best_iteration = e.at("best_iteration").get<int>();
     s->early_stopping.checks_without_best = e.at("checks_without_best").get<int>();
-    for (const Json& f : j.at("flow_shifts"))
-      s->flow_shifts.push_back(ViewFlowShift{f.at("dx_px").get<double>(),
-                                             f.at("dy_px").get<double>(),
-                                             f.at("accepted").get<bool>(),
-                                             f.at("iteration").get<int>()});
+    for (const Json& f : j.at("flow_shifts")) {
+      ViewFlowShift shift{f.at("dx_px").get<double>(),
+                          f.at("dy_px").get<double>(),
+                          f.at("accepted").get<bool>(),
+                          f.at("iteration").get<int>()};
+      // Checkpoints before flow_frame applied the estimate itself.
+      const auto estimate = f.value("estimate_px", std::array<double, 2>{shift.dx_px, shift.dy_px});
+      shift.estimate_dx_px = estimate[0];
+      shift.estimate_dy_px = estimate[1];
+      s->flow_shifts.push_back(shift);
+    }
     for (const Json& o : j.at("camera_offsets"))
       s->camera_offsets.push_back(o.get<std::array<double, 2>>());
     for (const Json& a : j.at("camera_offset_adam")) {

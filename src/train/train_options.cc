@@ -81,9 +81,9 @@ const std::vector<Field>& Fields() {
       {"flow_estimator", &TrainOptions::flow_estimator},
       {"flow_dis_preset", &TrainOptions::flow_dis_preset},
       {"flow_reduction", &TrainOptions::flow_reduction},
+      {"flow_frame", &TrainOptions::flow_frame},
       {"flow_max_shift_px", &TrainOptions::flow_max_shift_px},
       {"flow_start_iteration", &TrainOptions::flow_start_iteration},
-      {"flow_anchor_first_view", &TrainOptions::flow_anchor_first_view},
       {"learn_wv", &TrainOptions::learn_wv},
       {"learn_wv_start_iteration", &TrainOptions::learn_wv_start_iteration},
   };
@@ -269,6 +269,11 @@ void TrainOptions::Check(const std::string& source) const {
           "flow_reduction",
           "one of median, mean",
           "'" + flow_reduction + "'",
+          s);
+  Require(flow_frame == "free" || flow_frame == "first_view" || flow_frame == "mean",
+          "flow_frame",
+          "one of free, first_view, mean",
+          "'" + flow_frame + "'",
           s);
   Require(flow_max_shift_px > 0, "flow_max_shift_px", "> 0", flow_max_shift_px, s);
   Require(flow_start_iteration >= 0, "flow_start_iteration", ">= 0", flow_start_iteration, s);

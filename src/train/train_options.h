@@ -112,12 +112,15 @@ struct TrainOptions {
   std::string flow_reduction = "median";   // "median" or "mean" of the DIS flow field
   double flow_max_shift_px = 5.0;          // applied when (|dx| + |dy|)/2 < this, > 0
   int flow_start_iteration = 1500;         // active when iteration > this
-  // The first training view gets no flow correction and so fixes the frame (as a bundle
-  // adjustment fixes one camera). Without it the model and every view's shift are free to move
-  // together, and any bias of the estimator makes them drift: on JAX_068's raw RPCs all 8
-  // views' shifts ramped to 3–5 px over iterations 1500–2300. Off (the reference): measured on
-  // the same run, anchoring slowed the drift but scored worse (nadir 1.31 vs 1.19 m).
-  bool flow_anchor_first_view = false;
+  // What fixes the frame of the model against the flow-corrected views. With every view warped
+  // by its own estimate (the reference) the model and all shifts are free to move together, and
+  // any bias of the estimator makes them drift: on JAX_068's raw RPCs all 8 views' shifts ramped
+  // to 3–5 px over iterations 1500–2300. "free": the reference. "first_view": the first training
+  // view gets no correction (as a bundle adjustment fixes one camera); measured on that run it
+  // slowed the drift but scored worse (nadir 1.31 vs 1.19 m). "mean": each view is warped by its
+  // estimate minus the mean of the training views' latest accepted estimates, so the views'
+  // mean stays where the cameras put it.
+  std::string flow_frame = "free";
 
   // ---- learn-wv (METHOD §6.8) ----
   // A learnable offset (b_u, b_v) per training view, added to its affine camera; trained with

@@ -177,6 +177,19 @@ flow::ShiftOptions FlowOptions(const TrainOptions& o) {
   return f;
 }
 
+// Mean of the views' latest flow estimates that were accepted (zero when none is): the common
+// shift that flow_frame "mean" takes out (pixels).
+Eigen::Vector2d MeanAcceptedFlowEstimate(const std::vector<ViewFlowShift>& shifts) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (const ViewFlowShift& f : shifts) {
+    if (f.iteration == 0 || !f.accepted) continue;
+    sum += Eigen::Vector2d(f.estimate_dx_px, f.estimate_dy_px);
+    ++n;
+  }
+  return n > 0 ? Eigen::Vector2d(sum / n) : sum;
+}
+
 std::string StopReason(const TrainOptions& o, const TrainReport& r) {
   std::ostringstream out;
   if (r.early_stopped) {
@@ -390,12 +403,25 @@ TrainReport RunIterations(const TrainingScene& scene,
     bool warped = false;
     flow::ImageShift shift;
     util::ImageF shifted;
-    const bool flow_this_view =
-        flow_on && it > options.flow_start_iteration && !(options.flow_anchor_first_view && v == 0);
+    const bool flow_this_view = flow_on && it > options.flow_start_iteration &&
+                                !(options.flow_frame == "first_view" && v == 0);
+    flow::ImageShift estimate;
     if (flow_this_view) {
       const auto tf = Clock::now();
-      shift = flow::EstimateImageShift(view.target, shaded, flow_options);
-      state->flow_shifts[v] = ViewFlowShift{shift.dx_px, shift.dy_px, shift.accepted, it};
+      estimate = flow::EstimateImageShift(view.target, shaded, flow_options);
+      shift = estimate;
+      ViewFlowShift& stored = state->flow_shifts[v];
+      stored.estimate_dx_px = estimate.dx_px;
+      stored.estimate_dy_px = estimate.dy_px;
+      stored.accepted = estimate.accepted;
+      stored.iteration = it;
+      if (options.flow_frame == "mean" && estimate.accepted) {
+        const Eigen::Vector2d mean = MeanAcceptedFlowEstimate(state->flow_shifts);
+        shift.dx_px -= mean.x();
+        shift.dy_px -= mean.y();
+      }
+      stored.dx_px = shift.dx_px;
+      stored.dy_px = shift.dy_px;
       if (shift.accepted) {
         shifted = flow::ApplyImageShift(shaded, shift.dx_px, shift.dy_px);
         warped = true;
@@ -590,6 +616,7 @@ TrainReport RunIterations(const TrainingScene& scene,
               {"time_ms", t.AsMap()}};
     if (flow_this_view) {
       line["flow_shift_px"] = {shift.dx_px, shift.dy_px};
+      if (options.flow_frame == "mean") line["flow_estimate_px"] = {estimate.dx_px, estimate.dy_px};
       line["flow_accepted"] = shift.accepted;
     }
     if (options.learn_wv) line["camera_offset_uv"] = state->camera_offsets[v];

@@ -48,12 +48,14 @@ enum GaussianGroup { kMeans = 0, kFeatures, kOpacity, kScaling, kRotation, kNumG
 // The parameter array of one group (means, SH features, opacity logits, log scales, quaternions).
 std::vector<float>& GroupParams(splat::GaussianModel& m, GaussianGroup g);
 
-// The last flow shift estimated for a view (METHOD §6): observation(p) ≈ render(p + Δ̄).
+// The last flow shift of a view (METHOD §6): observation(p) ≈ render(p + Δ̄), Δ̄ = (dx, dy) the
+// shift applied (the estimate itself unless TrainOptions::flow_frame is "mean").
 struct ViewFlowShift {
   double dx_px = 0;
   double dy_px = 0;
   bool accepted = false;  // within the gate, so the warp was applied
   int iteration = 0;      // iteration of the estimate, 0 = never estimated
+  double estimate_dx_px = 0, estimate_dy_px = 0;  // the estimator's shift, before any frame fix
 };
 
 // Everything that evolves during training; a checkpoint stores exactly this.

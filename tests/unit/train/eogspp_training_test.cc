@@ -13,11 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace eogs::train {
@@ -197,7 +199,7 @@ TEST(FlowTraining, TheAnchorViewGetsNoShift) {
   TrainOptions o = ShortOptions(40);
   o.flow_estimator = "dis";
   o.flow_start_iteration = 20;
-  o.flow_anchor_first_view = true;
+  o.flow_frame = "first_view";
   const TrainingScene scene = testing::SyntheticScene(o, 64);
   TrainControl control;
   control.run_dir = dir.path().string();
@@ -217,6 +219,39 @@ TEST(FlowTraining, TheAnchorViewGetsNoShift) {
   const TrainedRun run = LoadTrainedRun(dir.path().string());
   EXPECT_EQ(run.flow_shifts[0].iteration, 0);  // never estimated
   EXPECT_GT(run.flow_shifts[1].iteration, 20);
+}
+
+// flow_frame "mean": every applied shift is the view's estimate minus the mean of the views'
+// latest accepted estimates, the current one included (replayed from the log).
+TEST(FlowTraining, TheMeanFrameTakesTheCommonShiftOut) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(40);
+  o.flow_estimator = "dis";
+  o.flow_start_iteration = 20;
+  o.flow_frame = "mean";
+  const TrainingScene scene = testing::SyntheticScene(o, 64);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  Train(scene, o, control);
+  std::map<std::string, std::array<double, 2>> latest;
+  int checked = 0;
+  for (const Json& line : ReadLog(dir / "train_log.jsonl")) {
+    if (!line.contains("flow_estimate_px")) continue;
+    const auto estimate = line["flow_estimate_px"].get<std::array<double, 2>>();
+    const auto applied = line["flow_shift_px"].get<std::array<double, 2>>();
+    if (!line["flow_accepted"].get<bool>()) {
+      latest.erase(line["view"].get<std::string>());
+      EXPECT_EQ(applied, estimate);
+      continue;
+    }
+    latest[line["view"].get<std::string>()] = estimate;
+    std::array<double, 2> mean{0, 0};
+    for (const auto& [name, e] : latest) mean[0] += e[0] / latest.size(), mean[1] += e[1] / latest.size();
+    EXPECT_NEAR(applied[0], estimate[0] - mean[0], 1e-9);
+    EXPECT_NEAR(applied[1], estimate[1] - mean[1], 1e-9);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20);
 }
 
 TEST(LearnWv, RecoversAKnownCameraOffset) {
@@ -257,6 +292,7 @@ TEST(EogsppTraining, ResumedRunWithEveryAdditionEqualsUninterruptedRun) {
   o.early_stop_check_every = 2;
   o.flow_estimator = "dis";
   o.flow_start_iteration = 15;
+  o.flow_frame = "mean";  // the applied shifts depend on every view's stored estimate
   o.learn_wv = true;
   o.learn_wv_start_iteration = 15;
   o.checkpoint_every = 25;

@@ -4,6 +4,11 @@
 // forward + backward. Median wall and CPU (user + sys of the process) time of 5 repetitions,
 // and the recovered shift.
 //   eogs_flow_bench <path to JAX_068_001_RGB.tif>
+// With a second image, a real pair instead: the observation (8-bit, /255) against a render of
+// a trained model (`eogs render RUN --view NAME --what image`, Float32 in [0, 1]); the
+// estimators' shifts on it show their agreement and, for a model trained on well-adjusted
+// cameras, their bias.
+//   eogs_flow_bench <observation.tif> <render_image.tif>
 #include "flow/image_shift.h"
 
 #include "io/raster_io.h"
@@ -51,42 +56,55 @@ Timing Median(const std::function<void()>& f, int reps = 5) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: eogs_flow_bench <JAX_068_001_RGB.tif>\n");
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr,
+                 "usage: eogs_flow_bench <JAX_068_001_RGB.tif> [render_image.tif]\n");
     return 2;
   }
   GDALAllRegister();
   const eogs::io::GeoRaster raster = eogs::io::ReadGeoRaster(argv[1]);
   ImageF observation = raster.data;
   for (float& v : observation.data()) v /= 255.0f;
-  const ImageF render = eogs::flow::ApplyImageShift(observation, -2.5, 1.5);
+  const bool real_pair = argc == 3;
+  const ImageF render = real_pair ? eogs::io::ReadGeoRaster(argv[2]).data
+                                  : eogs::flow::ApplyImageShift(observation, -2.5, 1.5);
+  if (render.channels() != observation.channels() || render.width() != observation.width() ||
+      render.height() != observation.height()) {
+    std::fprintf(stderr, "eogs_flow_bench: the render's shape differs from the observation's\n");
+    return 2;
+  }
   std::printf(
       "image %d x %d x %d\n", observation.width(), observation.height(), observation.channels());
   struct Case {
     const char* name;
     eogs::flow::ShiftEstimator estimator;
     eogs::flow::DisPreset preset;
+    bool mean;  // mean of the flow field instead of its median
   };
   const Case cases[] = {
-      {"dis_medium", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kMedium},
-      {"dis_fast", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kFast},
-      {"dis_ultrafast", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kUltrafast},
+      {"dis_medium", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kMedium, false},
+      {"dis_medium_mean", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kMedium, true},
+      {"dis_fast", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kFast, false},
+      {"dis_ultrafast", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kUltrafast, false},
       {"phase_correlate",
        eogs::flow::ShiftEstimator::kPhaseCorrelate,
-       eogs::flow::DisPreset::kMedium},
+       eogs::flow::DisPreset::kMedium,
+       false},
   };
   for (const Case& c : cases) {
     eogs::flow::ShiftOptions o;
     o.estimator = c.estimator;
     o.dis_preset = c.preset;
+    if (c.mean) o.reduction = eogs::flow::ShiftReduction::kMean;
     eogs::flow::ImageShift s;
     const Timing t = Median([&] { s = eogs::flow::EstimateImageShift(observation, render, o); });
-    std::printf("%-16s wall %7.1f ms  cpu %7.1f ms  shift (%+.3f, %+.3f) px  (true +2.5, -1.5)\n",
+    std::printf("%-16s wall %7.1f ms  cpu %7.1f ms  shift (%+.3f, %+.3f) px  %s\n",
                 c.name,
                 t.wall_ms,
                 t.cpu_ms,
                 s.dx_px,
-                s.dy_px);
+                s.dy_px,
+                real_pair ? "(real pair)" : "(true +2.5, -1.5)");
   }
   ImageF grad(observation.channels(), observation.height(), observation.width());
   const Timing warp = Median([&] {

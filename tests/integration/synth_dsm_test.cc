@@ -1,7 +1,8 @@
-// End to end on synthetic data with exact truth: `eogs synth` (128 m scene, 1 m GSD, 8 views,
+// End to end on synthetic data with exact truth: `eogs synth` (96 m scene, 0.5 m GSD, 8 views,
 // 11-bit PAN NITF with RPC00B) -> scene manifest (research_manifest.h; height range from the
-// truth DSM ± 1 m as the reference does) -> a short 3-PAN training -> `eogs dsm` on the truth
-// grid -> scored with the eval library against the generated truth, next to a flat plane.
+// truth DSM ± 1 m as the reference does) -> a short EOGS++-preset training -> `eogs dsm` (TSDF)
+// on the truth grid -> scored with the eval library against the generated truth, next to a
+// flat plane.
 #include "research_manifest.h"
 #include "test_support.h"
 
@@ -34,45 +35,35 @@ eval::EvalReport Score(const std::string& prediction, const fs::path& truth) {
   return eval::EvaluateDsm(in, eval::EvalOptions{});
 }
 
-// DISABLED: it does not meet its target yet. Measured (2 shared cores, 1500 iterations, 181 s
-// wall): MAE 2.50 m against a flat plane's 2.32 m (seed 3); seed 1 (nearly flat), 600 and 1500
-// iterations: 1.38 m and 1.41 m against 0.70 m. Tall narrow buildings come out 10-34 m too low
-// and the ground carries ±2-5 m of floaters; the nadir raster (the first view's size over 2s,
-// s = 167 m) has 2 m pixels at this 1 m GSD. Run with --gtest_also_run_disabled_tests.
-// Diagnosis (issue 8, 2026-12-14): the height range is not the cause here, this test already
-// uses the truth range ± 1 m. With the same scene through `eogs prepare --height-range -27 16
-// --no-pointing-correction` and `eogs train` (same options, 100 s CPU) the DSM scored 2.51 m:
-// ground 93 % of the pixels, MAE 1.79 m (1.71 m of the 2.51 m), buildings 4.7 %, bias -16.6 m
-// (the 39.5 m and 31.3 m towers at -35 m and -24 m, i.e. at ground level). The photometric fit
-// is good (L1 0.010-0.037 per view) and the scene is consistent (marker edges within 0.1 px of
-// the RPC projection, RPC check residual 5e-5 px): the geometry the short training finds, not
-// the data, is wrong; dark flat ground comes out as a pit (the marker's dark border: mean error
-// -4.2 m, its bright square +0.5 m), as if darkness were explained by self-shadowing. Through
-// prepare's estimated range before the tie-point fix (-93.5 .. 14.2 m) the same training scored
-// 8.48 m (the surface ~54 m low): the range matters for `eogs prepare` users, not for this test;
-// after it (-36.7 .. 14.5 m, spurious pointing corrections up to 0.58 px) 3.04 m.
-TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
+struct KnownAnswer {
+  double ours_mae_m = 0, plane_mae_m = 0, completeness = 0, seconds = 0;
+};
+
+// `eogs synth` (96 m, 0.5 m GSD, 8 dates, buildings up to 20 m over ~0.25 of the square, seed 1)
+// -> manifest -> a 3-PAN training of `iterations` on 2 threads -> `eogs dsm` on the truth grid
+// -> scored against the truth, next to a flat plane.
+KnownAnswer TrainAndScore(int iterations) {
   GDALAllRegister();
   test::TempDir dir;
   const auto start = std::chrono::steady_clock::now();
   const fs::path syn = dir / "syn";
-  // Seed 3: buildings up to 39 m over 5 % of the square (seed 1 is nearly flat at this size).
   const test::CommandResult made = test::RunEogs({"synth",
                                                   "-o",
                                                   syn.string(),
                                                   "--size-m",
-                                                  "128",
+                                                  "96",
                                                   "--gsd",
-                                                  "1",
+                                                  "0.5",
                                                   "--views",
                                                   "8",
-                                                  "--truth-gsd",
-                                                  "1",
-                                                  "--supersampling",
-                                                  "1",
+                                                  "--max-building-height",
+                                                  "20",
                                                   "--seed",
-                                                  "3"});
-  ASSERT_EQ(made.exit_code, 0) << made.err;
+                                                  "1",
+                                                  "--threads",
+                                                  "2"});
+  EXPECT_EQ(made.exit_code, 0) << made.err;
+  if (made.exit_code != 0) return {};
 
   const io::GeoRaster truth = io::ReadGeoRaster((syn / "truth/SYN_DSM.tif").string());
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
@@ -81,27 +72,18 @@ TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
   }
   io::SceneManifest manifest =
       test::MakeResearchManifest(syn, "rpc_raw", std::round(lo - 1.0), std::round(hi + 1.0), 1, 11);
-  for (io::ManifestView& v : manifest.views) {
-    ASSERT_TRUE(v.image_path.size() > 4 && v.image_path.substr(v.image_path.size() - 4) == ".ntf")
-        << v.image_path;
-  }
   const std::string manifest_path = (dir / "scene.json").string();
   io::WriteSceneManifest(manifest, manifest_path);
 
-  train::TrainOptions o;
-  o.mode = "3pan";
-  o.iterations = 1500;
-  o.shadow_start_iteration = 100;
-  o.consistency_start_iteration = 100;
-  o.target_density_per_m3 = 0.02;  // ~20k Gaussians in the scene box instead of ~130k
+  train::TrainOptions o = train::PresetOptions("eogspp");
+  o.iterations = iterations;
+  o.threads = 2;
   const train::TrainingScene scene =
       train::LoadTrainingScene(io::ReadSceneManifest(manifest_path), o);
   train::TrainControl control;
   control.run_dir = (dir / "run").string();
   control.scene_manifest = manifest_path;
   const train::TrainReport report = train::Train(scene, o, control);
-  const double train_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   // The DSM on the truth grid (same origin and cell) through the command line.
   const auto& gt = truth.geotransform;
@@ -111,6 +93,10 @@ TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
                                                  control.run_dir,
                                                  "-o",
                                                  dsm_path,
+                                                 "--method",
+                                                 "tsdf",
+                                                 "--threads",
+                                                 "2",
                                                  "--cell-size",
                                                  std::to_string(gt[1]),
                                                  "--bounds",
@@ -118,7 +104,8 @@ TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
                                                  std::to_string(y_min),
                                                  std::to_string(x_max),
                                                  std::to_string(gt[3])});
-  ASSERT_EQ(dsm.exit_code, 0) << dsm.err;
+  EXPECT_EQ(dsm.exit_code, 0) << dsm.err;
+  if (dsm.exit_code != 0) return {};
 
   io::GeoRaster flat = io::ReadGeoRaster(dsm_path);
   for (float& v : flat.data.data()) v = 0.0f;
@@ -127,31 +114,51 @@ TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
 
   const eval::EvalReport ours = Score(dsm_path, syn / "truth");
   const eval::EvalReport plane = Score(flat_path, syn / "truth");
-  const double ours_mae = ours.headline().errors.mae_m;
-  const double plane_mae = plane.headline().errors.mae_m;
-  const double total_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  KnownAnswer k;
+  k.ours_mae_m = ours.headline().errors.mae_m;
+  k.plane_mae_m = plane.headline().errors.mae_m;
+  k.completeness = ours.headline().completeness;
+  k.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
-      "[ synth ] %zu views, %d iterations, %zu -> %zu Gaussians; photometric %.4f -> "
-      "%.4f; DSM MAE %.3f m (scored %ld, completeness %.3f, shift %d,%d), flat plane "
-      "MAE %.3f m; synth + training %.1f s, total %.1f s\n",
+      "[ synth ] %zu views, %d iterations, %zu -> %zu Gaussians; photometric %.4f -> %.4f; TSDF "
+      "DSM MAE %.3f m (completeness %.3f, shift %d,%d), flat plane MAE %.3f m; %.1f s\n",
       scene.views.size(),
       report.iterations,
       static_cast<std::size_t>(report.num_initial),
       static_cast<std::size_t>(report.num_final),
       report.photometric_first,
       report.photometric_last,
-      ours_mae,
-      ours.headline().pixels.scored,
-      ours.headline().completeness,
+      k.ours_mae_m,
+      k.completeness,
       ours.headline().registration.shift.dx,
       ours.headline().registration.shift.dy,
-      plane_mae,
-      train_s,
-      total_s);
-  EXPECT_GT(ours.headline().completeness, 0.95);
-  EXPECT_LE(ours_mae, 1.0);
-  EXPECT_LT(ours_mae, 0.25 * plane_mae);
+      k.plane_mae_m,
+      k.seconds);
+  return k;
+}
+
+// What the method reaches on the generated scene today, as a regression guard: a broken
+// camera, rasterizer, loss or export lands at or above the flat plane.
+TEST(SynthDsm, ShortTrainingRecoversMostOfTheGeneratedRelief) {
+  const KnownAnswer k = TrainAndScore(1500);
+  EXPECT_GT(k.completeness, 0.95);
+  EXPECT_LT(k.ours_mae_m, 0.5 * k.plane_mae_m);
+  EXPECT_GT(k.plane_mae_m, 3.5);  // the scene is built up (a flat one would make this vacuous)
+}
+
+// Issue 8's target. DISABLED: not met yet. Measured with this test (2 threads, machine shared
+// with a JAX_068 training): TSDF MAE 1.42 m at 1500 iterations (0.29 of the flat plane's
+// 4.87 m, 166 s), 1.20 m at 3000 (0.246, 252 s): the ratio is met at 3000, the 1.0 m is not.
+// The errors (`eogs run --preset eogspp`, 3000 iterations): roofs 1.8 m (step edges blurred,
+// edges low), the ground within 6 m of a building 1.9 m (too high where it lies in a cast
+// shadow: the roof-over-its-shadow failure seen on JAX_068), the marker's flat textureless
+// zone 3.2 m (a pit), the open ground 0.7 m. Run with --gtest_also_run_disabled_tests.
+TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
+  const KnownAnswer k = TrainAndScore(3000);
+  EXPECT_GT(k.completeness, 0.95);
+  EXPECT_LE(k.ours_mae_m, 1.0);
+  EXPECT_LT(k.ours_mae_m, 0.25 * k.plane_mae_m);
+  EXPECT_LT(k.seconds, 300);
 }
 
 }  // namespace

@@ -34,7 +34,6 @@ struct Rgb {
 // A rotated rectangle: centre, half sizes along its own axes, rotation (radians, from east).
 struct Footprint {
   double cx, cy, half_u, half_v, angle;
-  double Radius() const { return std::hypot(half_u, half_v); }
   // Half sides of the axis-aligned bounding box (east, north).
   double HalfExtentX() const {
     return std::abs(std::cos(angle)) * half_u + std::abs(std::sin(angle)) * half_v;
@@ -233,21 +232,23 @@ class SceneBuilder {
     }
   }
 
-  // True when an object of bounding half sides (half_x, half_y) and `height` centred at (x, y) (metres from the square's
-  // south-west corner) cannot shadow the marker's zone. The generated dates are late-morning
-  // passes, so the sun stands between east and south (north in the southern hemisphere) at 32
-  // degrees or more at the default origin's latitude (30.3 N; farther from the equator winter
-  // shadows are longer than this allows): shadows point between west and north (west and south) and are at most 1.6
-  // times the height long. An object wholly on the far side of the zone in those directions is
-  // always clear; any other needs 3 m plus 1.6 times its height between them.
+  // True when an object of bounding half sides (half_x, half_y) and `height` centred at (x, y)
+  // (metres from the square's south-west corner) cannot shadow the marker's zone. The generated
+  // dates are late-morning passes, so the sun stands between east and south (north in the southern
+  // hemisphere) at 32 degrees or more at the default origin's latitude (30.3 N; farther from the
+  // equator winter shadows are longer than this allows): shadows point between west and north (west
+  // and south) and are at most 1.6 times the height long. An object wholly on the far side of the
+  // zone in those directions is always clear; any other needs 3 m plus 1.6 times its height between
+  // them.
   bool ClearOfMarker(double x, double y, double half_x, double half_y, double height) const {
     const double zone = marker_reserve_ + 3.0;
     const bool west = x + half_x < marker_x_ - zone;
     const bool beyond =
         o_.utm_north ? y - half_y > marker_y_ + zone : y + half_y < marker_y_ - zone;
     if (west || beyond) return true;
-    const double gap = std::max(std::abs(x - marker_x_) - half_x, std::abs(y - marker_y_) - half_y) -
-                       marker_reserve_;
+    const double gap =
+        std::max(std::abs(x - marker_x_) - half_x, std::abs(y - marker_y_) - half_y) -
+        marker_reserve_;
     return gap >= 3.0 + 1.6 * height;
   }
 
@@ -263,7 +264,8 @@ class SceneBuilder {
                                        {0.22f, 0.25f, 0.30f}};
     const double square_cells = (o_.size_m / o_.cell_m) * (o_.size_m / o_.cell_m);
     const double target_cells = o_.building_cover * square_cells;
-    // ~200 m^2 per small and ~800 m^2 per large footprint: 60 attempts per building needed.
+    // Up to 400 attempts per building the target asks for over the whole domain (footprints
+    // average ~380 m^2): enough to reach the packing limit when the target is out of reach.
     const int attempts = static_cast<int>(400 * o_.building_cover *
                                           std::pow(o_.size_m + 2 * o_.domain_margin_m, 2) / 380.0);
     double covered_cells = 0;  // building cells inside the square

@@ -51,8 +51,8 @@ struct SceneOptions {
   // reached or a maximum number of attempts is spent (roads, lots, the marker and the 3 m
   // spacing make more than ~0.45 unreachable).
   double building_cover = 0.35;
-  double marker_size_m = 8;   // bright square side, metres (>= 4 cells, capped at size_m / 5);
-                              // a dark border of half that surrounds it
+  double marker_size_m = 8;  // bright square side, metres (>= 4 cells, capped at size_m / 5);
+                             // a dark border of half that surrounds it
   std::uint64_t seed = 1;
 
   // Throws ConfigError naming the field.

@@ -1,7 +1,8 @@
 #include "train/trainer.h"
 
-#include "camera/affine_camera.h"
 #include "flow/image_shift.h"
+
+#include "camera/affine_camera.h"
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
 #include "train/initialization.h"

@@ -57,8 +57,7 @@ Timing Median(const std::function<void()>& f, int reps = 5) {
 
 int main(int argc, char** argv) {
   if (argc != 2 && argc != 3) {
-    std::fprintf(stderr,
-                 "usage: eogs_flow_bench <JAX_068_001_RGB.tif> [render_image.tif]\n");
+    std::fprintf(stderr, "usage: eogs_flow_bench <JAX_068_001_RGB.tif> [render_image.tif]\n");
     return 2;
   }
   GDALAllRegister();

@@ -246,7 +246,8 @@ TEST(FlowTraining, TheMeanFrameTakesTheCommonShiftOut) {
     }
     latest[line["view"].get<std::string>()] = estimate;
     std::array<double, 2> mean{0, 0};
-    for (const auto& [name, e] : latest) mean[0] += e[0] / latest.size(), mean[1] += e[1] / latest.size();
+    for (const auto& [name, e] : latest)
+      mean[0] += e[0] / latest.size(), mean[1] += e[1] / latest.size();
     EXPECT_NEAR(applied[0], estimate[0] - mean[0], 1e-9);
     EXPECT_NEAR(applied[1], estimate[1] - mean[1], 1e-9);
     ++checked;

@@ -194,16 +194,23 @@ TEST(FlowTraining, ShiftsAreLoggedAndWrittenIntoCameras) {
   EXPECT_EQ(run.flow_shifts[0].dx_px, cameras["views"][0]["flow_shift_px"][0].get<double>());
 }
 
-TEST(FlowTraining, TheAnchorViewGetsNoShift) {
-  test::TempDir dir;
+// 40 iterations on the 3-view synthetic scene with DIS flow from iteration 20 and the given
+// flow_frame, written to `dir`; returns the scene.
+TrainingScene TrainWithFlowFrame(const std::string& frame, const std::filesystem::path& dir) {
   TrainOptions o = ShortOptions(40);
   o.flow_estimator = "dis";
   o.flow_start_iteration = 20;
-  o.flow_frame = "first_view";
-  const TrainingScene scene = testing::SyntheticScene(o, 64);
+  o.flow_frame = frame;
+  TrainingScene scene = testing::SyntheticScene(o, 64);
   TrainControl control;
-  control.run_dir = dir.path().string();
+  control.run_dir = dir.string();
   Train(scene, o, control);
+  return scene;
+}
+
+TEST(FlowTraining, TheAnchorViewGetsNoShift) {
+  test::TempDir dir;
+  const TrainingScene scene = TrainWithFlowFrame("first_view", dir.path());
   int anchor_lines = 0, shifted_lines = 0;
   for (const Json& line : ReadLog(dir / "train_log.jsonl")) {
     if (line["iteration"].get<int>() <= 20) continue;
@@ -225,14 +232,7 @@ TEST(FlowTraining, TheAnchorViewGetsNoShift) {
 // latest accepted estimates, the current one included (replayed from the log).
 TEST(FlowTraining, TheMeanFrameTakesTheCommonShiftOut) {
   test::TempDir dir;
-  TrainOptions o = ShortOptions(40);
-  o.flow_estimator = "dis";
-  o.flow_start_iteration = 20;
-  o.flow_frame = "mean";
-  const TrainingScene scene = testing::SyntheticScene(o, 64);
-  TrainControl control;
-  control.run_dir = dir.path().string();
-  Train(scene, o, control);
+  const TrainingScene scene = TrainWithFlowFrame("mean", dir.path());
   std::map<std::string, std::array<double, 2>> latest;
   int checked = 0;
   for (const Json& line : ReadLog(dir / "train_log.jsonl")) {

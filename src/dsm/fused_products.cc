@@ -109,6 +109,32 @@ void ColourVertices(const FusedRun& fused, mesh::TriangleMesh* m) {
   });
 }
 
+// The volume's top, metres: the box's top, raised to the highest altitude the views render (the
+// largest per-view 99.9th percentile of the finite altitudes, so that a few floater pixels do not
+// count) plus the truncation band, by at most one box height. The Gaussians move freely in
+// training and build roofs above the height range that prepare estimated from tie points (on
+// `eogs synth`'s 128 m scene, seed 3, a 40 m tower rose 8 m above it); a volume cut under such a
+// roof fuses no surface there and the DSM falls through to the ground.
+double VolumeTop(const std::vector<ViewAltitudeMap>& views,
+                 const fusion::VolumeBounds& bounds,
+                 double truncation_m) {
+  double highest = -std::numeric_limits<double>::infinity();
+  std::vector<float> finite;
+  for (const ViewAltitudeMap& v : views) {
+    finite.clear();
+    for (const float a : v.view.altitude_m.data()) {
+      if (std::isfinite(a)) finite.push_back(a);
+    }
+    if (finite.empty()) continue;
+    const auto k = static_cast<std::ptrdiff_t>(0.999 * static_cast<double>(finite.size() - 1));
+    std::nth_element(finite.begin(), finite.begin() + k, finite.end());
+    highest = std::max(highest, static_cast<double>(finite[k]));
+  }
+  const double box_top = bounds.max_m.z();
+  const double box_height = bounds.max_m.z() - bounds.min_m.z();
+  return std::clamp(highest + truncation_m, box_top, box_top + box_height);
+}
+
 std::string Lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
   return s;
@@ -138,11 +164,12 @@ FusedRun FuseRun(const train::TrainedRun& run,
   if (progress && !progress(0.5, "integration")) throw Error("dsm: cancelled");
 
   const auto integrate_start = Clock::now();
-  const fusion::VolumeBounds bounds = fusion::SceneVolumeBounds(manifest.frame.min_world,
-                                                                manifest.frame.max_world,
-                                                                fused.scale_m,
-                                                                fused.center_utm,
-                                                                options.tsdf.voxel_m);
+  fusion::VolumeBounds bounds = fusion::SceneVolumeBounds(manifest.frame.min_world,
+                                                          manifest.frame.max_world,
+                                                          fused.scale_m,
+                                                          fused.center_utm,
+                                                          options.tsdf.voxel_m);
+  bounds.max_m.z() = VolumeTop(fused.views, bounds, options.tsdf.truncation_m());
   fused.volume = std::make_unique<fusion::TsdfVolume>(options.tsdf, bounds, fused.scale_m);
   std::vector<fusion::AltitudeView> views;
   views.reserve(fused.views.size());

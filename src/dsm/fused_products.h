@@ -1,7 +1,8 @@
 // Products of the TSDF fusion of a trained run (METHOD §8 with this project's fixes): every
 // training view's altitude map (dsm/view_altitude_maps.h) fused into a sparse TSDF
 // (fusion/tsdf_volume.h: 0.5 m voxels, 2 m truncation, cosine weights, priors) over the scene
-// manifest's box (fusion::SceneVolumeBounds, voxel columns on the UTM lattice), then
+// manifest's box (fusion::SceneVolumeBounds, voxel columns on the UTM lattice; the top raised to
+// the highest rendered altitude, by at most one box height), then
 //   - the TSDF DSM: the sub-voxel zero crossing per column (fusion/tsdf_dsm.h);
 //   - the mesh: marching cubes at level 0, CGAL cleanup (degenerate faces, floaters,
 //     non-manifold vertices, self-intersections, hole filling, optional simplification), in UTM

@@ -210,6 +210,23 @@ TEST_F(FusedProducts, TsdfAndMeshDsmsRecoverTheBox) {
   EXPECT_LT(sum / n, 0.05);
 }
 
+// The manifest's box ends at 5 m, under the 8 m roof (prepare's height range from tie points can
+// miss a tall building): the volume rises to the rendered roof and the TSDF DSM keeps it.
+TEST_F(FusedProducts, TheVolumeReachesARoofAboveTheScenesHeightRange) {
+  train::TrainedRun low_box = *run_;
+  low_box.manifest->frame.max_world.z() = 5.0 / testing::kBoxScaleM;
+  DsmOptions options;
+  options.method = "tsdf";
+  const DsmProduct dsm = MakeDsm(low_box, options);
+  ASSERT_TRUE(dsm.fusion.has_value());
+  const double top_m = dsm.fusion->volume_min_m[2] + dsm.fusion->volume_voxels[2] * 0.5;
+  EXPECT_GE(top_m, testing::kRoofM + 2.0);  // the roof plus the truncation band
+  EXPECT_LE(top_m, 5.0 + 7.0 + 0.5);        // at most one box height (7 m) above the box
+  const TruthError error = ErrorAgainstTruth(dsm.raster, 1.5);
+  EXPECT_EQ(error.missing, 0);
+  EXPECT_LT(error.mean, 0.05);
+}
+
 TEST_F(FusedProducts, ConfidenceIsTheFusedCosineWeight) {
   // Flat ground seen by four views at 20–26° zenith: Σ cos θ ≈ 3.6 (fewer where a view is
   // occluded by the box); NaN exactly where the DSM is.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace eogs::synth {
 namespace {
@@ -305,12 +306,21 @@ class SceneBuilder {
         base = std::min(base, static_cast<double>(s_.ground_m.at(0, row, col)));
       });
       const double roof_ridge = gable ? std::min(std::tan(pitch) * f.half_v, 6.0) : 0.0;
-      ForEachCell(f, 0.0, [&](int row, int col, double, double v) {
+      const std::vector<RooftopUnit> units =
+          gable ? std::vector<RooftopUnit>{} : MakeRooftopUnits(f, s_.num_buildings);
+      ForEachCell(f, 0.0, [&](int row, int col, double u, double v) {
         double h = base + height;
+        double shade = 1.0;
         if (gable) h += roof_ridge * (1.0 - std::abs(v) / f.half_v);
+        for (const RooftopUnit& unit : units) {
+          if (std::abs(u - unit.u) <= unit.half_u && std::abs(v - unit.v) <= unit.half_v) {
+            h = base + height + unit.height_m;
+            shade = unit.albedo_factor;
+          }
+        }
         const double x = X(col), y = Y(row);
         s_.height_m.at(0, row, col) = static_cast<float>(h);
-        const double t = Texture(0x30 + s_.num_buildings, x, y, 0.08);
+        const double t = shade * Texture(0x30 + s_.num_buildings, x, y, 0.08);
         SetAlbedo(row,
                   col,
                   {static_cast<float>(colour.r * t),
@@ -324,6 +334,39 @@ class SceneBuilder {
       ++s_.num_buildings;
     }
     s_.building_fraction = covered_cells / square_cells;
+  }
+
+  // Flat roofs carry equipment (air-conditioning units, stair and lift housings, skylights) as
+  // real ones do: boxes 1.6–4 m wide and 0.5–1.5 m high, one per ~120 m² of roof (1 to 12), at
+  // least 1.5 m inside the edge, brighter or darker than the roof. Without them a roof is a
+  // uniform slab that gives tie points only at its outline, whose look changes with the view
+  // (façades, shadows): prepare then found no tie point on a 40 m tower (128 m, seed 3) where
+  // JAX_068's real roofs give clusters of them. Drawn from the building's own stream so that
+  // the rest of the scene does not change with them.
+  struct RooftopUnit {
+    double u = 0, v = 0;            // centre in the footprint's frame, metres
+    double half_u = 0, half_v = 0;  // metres
+    double height_m = 0;            // above the roof
+    double albedo_factor = 1;       // times the roof's albedo
+  };
+  std::vector<RooftopUnit> MakeRooftopUnits(const Footprint& f, int building) const {
+    Rng rng(HashCombine(o_.seed, 0x5200 + static_cast<std::uint64_t>(building)));
+    const double inner_u = f.half_u - 1.5, inner_v = f.half_v - 1.5;
+    if (inner_u < 1.0 || inner_v < 1.0) return {};
+    const double area = 4.0 * f.half_u * f.half_v;
+    const int count = std::clamp(static_cast<int>(std::lround(area / 120.0)), 1, 12);
+    std::vector<RooftopUnit> units;
+    for (int i = 0; i < count; ++i) {
+      RooftopUnit unit;
+      unit.half_u = std::min(rng.Uniform(0.8, 2.0), inner_u);
+      unit.half_v = std::min(rng.Uniform(0.8, 2.0), inner_v);
+      unit.u = rng.Uniform(-(inner_u - unit.half_u), inner_u - unit.half_u);
+      unit.v = rng.Uniform(-(inner_v - unit.half_v), inner_v - unit.half_v);
+      unit.height_m = rng.Uniform(0.5, 1.5);
+      unit.albedo_factor = rng.Uniform() < 0.5 ? rng.Uniform(1.5, 2.0) : rng.Uniform(0.45, 0.65);
+      units.push_back(unit);
+    }
+    return units;
   }
 
   // Calls fn(row, col, u, v) for the cells whose centre lies in the footprint grown by `grow`

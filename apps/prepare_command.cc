@@ -56,6 +56,12 @@ class PrepareCommand : public Command {
                    options_.height_range.margin_m,
                    "Margin added to the tie-point height percentiles, metres")
         ->capture_default_str();
+    app.add_option("--height-top-margin-fraction",
+                   options_.height_range.top_margin_fraction,
+                   "The margin above the high percentile grows to this fraction of the sampled "
+                   "relief (high - low percentile) when that is larger: tall isolated buildings "
+                   "get few tie points")
+        ->capture_default_str();
     app.add_flag("--json", json_, "Print the report as JSON on stdout");
     AddOverwriteFlag(app, &overwrite_);
   }
@@ -96,11 +102,12 @@ class PrepareCommand : public Command {
                 manifest.frame.epsg);
     std::printf("height range: %.2f .. %.2f m (%s", range.min_m, range.max_m, range.method.c_str());
     if (range.method == "tie_points") {
-      std::printf(": %d points, percentiles %g/%g, margin %g m",
+      std::printf(": %d points, percentiles %g/%g, margins %g m below, %.2f m above",
                   range.num_points,
                   range.low_percentile,
                   range.high_percentile,
-                  range.margin_m);
+                  range.margin_m,
+                  range.top_margin_m);
     }
     std::printf(")\n");
     if (report.num_pairs > 0) {

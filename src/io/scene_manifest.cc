@@ -204,7 +204,8 @@ void WriteSceneManifest(const SceneManifest& m, const std::string& path) {
                       {"num_points", m.height_range.num_points},
                       {"low_percentile", m.height_range.low_percentile},
                       {"high_percentile", m.height_range.high_percentile},
-                      {"margin_m", m.height_range.margin_m}}},
+                      {"margin_m", m.height_range.margin_m},
+                      {"top_margin_m", m.height_range.top_margin_m}}},
                     {"affine_fit_grid", m.affine_fit_grid},
                     {"views", views},
                     {"nadir", ToJson(m.nadir)}};
@@ -252,6 +253,10 @@ SceneManifest ReadSceneManifest(const std::string& path) {
   m.height_range.low_percentile = r.Number(hr, "low_percentile", "height_range.");
   m.height_range.high_percentile = r.Number(hr, "high_percentile", "height_range.");
   m.height_range.margin_m = r.Number(hr, "margin_m", "height_range.");
+  // Manifests of 1.x before the relief-dependent top margin: the same margin above and below.
+  m.height_range.top_margin_m = hr.contains("top_margin_m")
+                                    ? r.Number(hr, "top_margin_m", "height_range.")
+                                    : m.height_range.margin_m;
   const json& grid = r.At(doc, "affine_fit_grid", "");
   if (!grid.is_array() || grid.size() != 3) r.Fail("affine_fit_grid", "must be 3 integers");
   for (int i = 0; i < 3; ++i) m.affine_fit_grid[i] = grid[i].get<int>();

@@ -75,7 +75,8 @@ struct HeightRange {
   int num_points = 0;  // tie points used when method == "tie_points"
   double low_percentile = 0;
   double high_percentile = 0;
-  double margin_m = 0;
+  double margin_m = 0;      // below the low percentile
+  double top_margin_m = 0;  // above the high percentile (>= margin_m)
 };
 
 struct SceneManifest {

@@ -33,6 +33,12 @@ void HeightRangeOptions::Check() const {
     message << "match: 'height_range.margin_m' must be a finite number >= 0, got " << margin_m;
     throw ConfigError(message.str());
   }
+  if (!(top_margin_fraction >= 0) || !std::isfinite(top_margin_fraction)) {
+    std::ostringstream message;
+    message << "match: 'height_range.top_margin_fraction' must be a finite number >= 0, got "
+            << top_margin_fraction;
+    throw ConfigError(message.str());
+  }
   if (min_points < 1) {
     throw ConfigError("match: 'height_range.min_points' must be >= 1, got " +
                       std::to_string(min_points));
@@ -60,7 +66,10 @@ HeightRangeEstimate EstimateHeightRange(const std::vector<double>& heights_m,
   estimate.low_percentile_m = Percentile(sorted, options.low_percentile);
   estimate.high_percentile_m = Percentile(sorted, options.high_percentile);
   estimate.min_m = estimate.low_percentile_m - options.margin_m;
-  estimate.max_m = estimate.high_percentile_m + options.margin_m;
+  estimate.top_margin_m = std::max(
+      options.margin_m,
+      options.top_margin_fraction * (estimate.high_percentile_m - estimate.low_percentile_m));
+  estimate.max_m = estimate.high_percentile_m + estimate.top_margin_m;
   return estimate;
 }
 

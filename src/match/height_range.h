@@ -1,5 +1,6 @@
 // Scene height range without ground truth (METHOD, table at the top): robust low/high
-// percentiles of the triangulated tie-point heights, widened by a margin.
+// percentiles of the triangulated tie-point heights, widened by a margin; above, by a margin that
+// also grows with the sampled relief.
 #pragma once
 
 #include <vector>
@@ -12,6 +13,14 @@ struct HeightRangeOptions {
   // Added below the low and above the high percentile; >= 0. Tie points sample tall structures
   // sparsely: on JAX_068 the 99th percentile is 22.3 m for a LiDAR maximum of 29.2 m.
   double margin_m = 8.0;
+  // The margin above the high percentile is max(margin_m, top_margin_fraction × (high − low
+  // percentile)); >= 0. Tall isolated structures get few tie points or none: on `eogs synth`'s
+  // 128 m scenes (1 m GSD, seeds 1–4) the 99th percentile lies 5.4–17.4 m under the highest roof
+  // (a 40 m tower without a single tie point on seed 3), which a fixed 8 m misses on seeds 1 and
+  // 3; 0.75 of the 25–36 m sampled relief covers all four (JAX_068: 22.2 + 36.8 = 59.0 m for a
+  // LiDAR maximum of 29.2 m). A roof above the range cannot be initialised (the Gaussians are
+  // drawn inside it), so the range errs on the high side.
+  double top_margin_fraction = 0.75;
   int min_points = 20;  // fewer triangulated tie points: NumericError; >= 1
 
   // Throws ConfigError naming the field.
@@ -23,6 +32,7 @@ struct HeightRangeEstimate {
   double max_m = 0;
   double low_percentile_m = 0;  // the percentiles before the margin
   double high_percentile_m = 0;
+  double top_margin_m = 0;  // the margin applied above (see top_margin_fraction)
   int num_points = 0;
 };
 

@@ -267,6 +267,7 @@ io::SceneManifest PrepareScene(const std::vector<std::string>& inputs,
       height_range.low_percentile = options.height_range.low_percentile;
       height_range.high_percentile = options.height_range.high_percentile;
       height_range.margin_m = options.height_range.margin_m;
+      height_range.top_margin_m = estimate.top_margin_m;
     }
   }
   if (options.height_range_m) {

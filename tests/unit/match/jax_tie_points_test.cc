@@ -195,7 +195,7 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
               range.num_points);
   EXPECT_LE(range.min_m, -26.3);
   EXPECT_GE(range.max_m, 29.2);
-  EXPECT_LE(range.max_m - range.min_m, 80.0);
+  EXPECT_LE(range.max_m - range.min_m, 100.0);
 }
 
 }  // namespace

@@ -146,7 +146,7 @@ eogs_add_test(MODULE run_cli LABEL cli
 
 # End to end on real and synthetic data (minutes): training, DSM, accuracy.
 eogs_add_test(MODULE integration LABEL integration
-  SRCS integration/jax_crop_dsm_test.cc integration/synth_dsm_test.cc
+  SRCS integration/jax_crop_dsm_test.cc integration/synth_dsm_test.cc integration/synth_flow_test.cc
        integration/jax_crop.cc integration/research_manifest.cc unit/train/jax_manifest.cc
   LIBS eogs_dsm eogs_eval GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(eogs_integration_test PRIVATE unit/train integration)

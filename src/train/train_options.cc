@@ -270,9 +270,10 @@ void TrainOptions::Check(const std::string& source) const {
           "one of median, mean",
           "'" + flow_reduction + "'",
           s);
-  Require(flow_frame == "free" || flow_frame == "first_view" || flow_frame == "mean",
+  Require(flow_frame == "free" || flow_frame == "first_view" || flow_frame == "mean" ||
+              flow_frame == "scene",
           "flow_frame",
-          "one of free, first_view, mean",
+          "one of free, first_view, mean, scene",
           "'" + flow_frame + "'",
           s);
   Require(flow_max_shift_px > 0, "flow_max_shift_px", "> 0", flow_max_shift_px, s);

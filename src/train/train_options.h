@@ -119,7 +119,13 @@ struct TrainOptions {
   // view gets no correction (as a bundle adjustment fixes one camera); measured on that run it
   // slowed the drift but scored worse (nadir 1.31 vs 1.19 m). "mean": each view is warped by its
   // estimate minus the mean of the training views' latest accepted estimates, so the views'
-  // mean stays where the cameras put it.
+  // mean stays where the cameras put it. "scene": each view is warped by its estimate minus
+  // J_v·t, with t the world translation whose image motions J_v·t (J_v the view's pixel
+  // Jacobian) best fit the training views' latest accepted estimates in least squares: a
+  // translation of the whole model changes no image, so the flow cannot see it, and "mean"
+  // still lets the model drift in height. On `eogs synth` with ±1.5 px pointing errors (96 m,
+  // 1500 iterations, flow from 500) "mean" recovered the errors only up to such a translation
+  // (up to 0.8 px per view, a ~1 m vertical move of the model; RMS 0.11 px after it).
   std::string flow_frame = "free";
 
   // ---- learn-wv (METHOD §6.8) ----

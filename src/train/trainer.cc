@@ -1,7 +1,8 @@
 #include "train/trainer.h"
 
-#include "camera/affine_camera.h"
 #include "flow/image_shift.h"
+
+#include "camera/affine_camera.h"
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
 #include "train/initialization.h"
@@ -12,6 +13,7 @@
 #include "util/error.h"
 #include "util/parallel.h"
 
+#include <Eigen/QR>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -188,6 +190,36 @@ Eigen::Vector2d MeanAcceptedFlowEstimate(const std::vector<ViewFlowShift>& shift
     ++n;
   }
   return n > 0 ? Eigen::Vector2d(sum / n) : sum;
+}
+
+// Pixel Jacobian of a view's affine camera: d(col, row)/d(world x) (rows of A scaled from the
+// normalised [-1, 1] raster to pixels).
+Eigen::Matrix<double, 2, 3> PixelJacobian(const camera::AffineCamera& camera) {
+  Eigen::Matrix<double, 2, 3> j;
+  j.row(0) = camera.A.row(0) * (0.5 * camera.width);
+  j.row(1) = camera.A.row(1) * (0.5 * camera.height);
+  return j;
+}
+
+// The world translation t (scene frame units) whose image motions J_v·t best explain the views'
+// latest accepted flow estimates in least squares (minimum norm when under-determined, zero when
+// none is accepted): the part of the estimates that moving the whole model would produce, which
+// flow_frame "scene" takes out.
+Eigen::Vector3d SceneTranslationOfFlowEstimates(const std::vector<ViewFlowShift>& shifts,
+                                                const std::vector<TrainingView>& views) {
+  std::vector<int> accepted;
+  for (std::size_t v = 0; v < shifts.size(); ++v) {
+    if (shifts[v].iteration != 0 && shifts[v].accepted) accepted.push_back(static_cast<int>(v));
+  }
+  if (accepted.empty()) return Eigen::Vector3d::Zero();
+  Eigen::MatrixXd j(2 * accepted.size(), 3);
+  Eigen::VectorXd e(2 * accepted.size());
+  for (std::size_t k = 0; k < accepted.size(); ++k) {
+    const int v = accepted[k];
+    j.middleRows<2>(2 * k) = PixelJacobian(views[v].camera);
+    e.segment<2>(2 * k) = Eigen::Vector2d(shifts[v].estimate_dx_px, shifts[v].estimate_dy_px);
+  }
+  return j.completeOrthogonalDecomposition().solve(e);
 }
 
 std::string StopReason(const TrainOptions& o, const TrainReport& r) {
@@ -420,6 +452,13 @@ TrainReport RunIterations(const TrainingScene& scene,
         shift.dx_px -= mean.x();
         shift.dy_px -= mean.y();
       }
+      if (options.flow_frame == "scene" && estimate.accepted) {
+        const Eigen::Vector2d common =
+            PixelJacobian(view.camera) *
+            SceneTranslationOfFlowEstimates(state->flow_shifts, scene.views);
+        shift.dx_px -= common.x();
+        shift.dy_px -= common.y();
+      }
       stored.dx_px = shift.dx_px;
       stored.dy_px = shift.dy_px;
       if (shift.accepted) {
@@ -616,7 +655,8 @@ TrainReport RunIterations(const TrainingScene& scene,
               {"time_ms", t.AsMap()}};
     if (flow_this_view) {
       line["flow_shift_px"] = {shift.dx_px, shift.dy_px};
-      if (options.flow_frame == "mean") line["flow_estimate_px"] = {estimate.dx_px, estimate.dy_px};
+      if (options.flow_frame == "mean" || options.flow_frame == "scene")
+        line["flow_estimate_px"] = {estimate.dx_px, estimate.dy_px};
       line["flow_accepted"] = shift.accepted;
     }
     if (options.learn_wv) line["camera_offset_uv"] = state->camera_offsets[v];

@@ -16,7 +16,8 @@
 // Files written into the run folder (all atomically, except the append-only log):
 //   train_log.jsonl     one JSON object per iteration: iteration, view, loss terms, Gaussian
 //                       count, time per phase in ms; with the flow, "flow_shift_px" [dx, dy]
-//                       and "flow_accepted"; with learn-wv, "camera_offset_uv" [b_u, b_v]
+//                       and "flow_accepted" (flow_frame mean or scene: also the estimate
+//                       before the frame fix, "flow_estimate_px"); with learn-wv, "camera_offset_uv" [b_u, b_v]
 //   checkpoint.bin      every checkpoint_every iterations (train/checkpoint.h)
 //   model.ply           the final model, standard 3DGS PLY (train/trained_run.h)
 //   cameras.json        the learned per-view appearance, and (trained_run.h) the last flow

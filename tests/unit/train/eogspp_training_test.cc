@@ -8,6 +8,7 @@
 #include "train/trained_run.h"
 #include "train/trainer.h"
 
+#include <Eigen/Dense>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -250,6 +251,49 @@ TEST(FlowTraining, TheMeanFrameTakesTheCommonShiftOut) {
       mean[0] += e[0] / latest.size(), mean[1] += e[1] / latest.size();
     EXPECT_NEAR(applied[0], estimate[0] - mean[0], 1e-9);
     EXPECT_NEAR(applied[1], estimate[1] - mean[1], 1e-9);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20);
+}
+
+// flow_frame "scene": the applied shifts are the estimates minus J_v·t, t the least-squares world
+// translation of the views' latest accepted estimates, the current one included (replayed from
+// the log).
+TEST(FlowTraining, TheSceneFrameTakesTheCommonTranslationOut) {
+  test::TempDir dir;
+  const TrainingScene scene = TrainWithFlowFrame("scene", dir.path());
+  std::map<std::string, Eigen::Matrix<double, 2, 3>> jacobians;
+  for (const TrainingView& view : scene.views) {
+    Eigen::Matrix<double, 2, 3> j;
+    j.row(0) = view.camera.A.row(0) * (0.5 * view.camera.width);
+    j.row(1) = view.camera.A.row(1) * (0.5 * view.camera.height);
+    jacobians[view.name] = j;
+  }
+  std::map<std::string, Eigen::Vector2d> latest;
+  int checked = 0;
+  for (const Json& line : ReadLog(dir / "train_log.jsonl")) {
+    if (!line.contains("flow_estimate_px")) continue;
+    const std::string name = line["view"].get<std::string>();
+    const auto estimate = line["flow_estimate_px"].get<std::array<double, 2>>();
+    const auto applied = line["flow_shift_px"].get<std::array<double, 2>>();
+    if (!line["flow_accepted"].get<bool>()) {
+      latest.erase(name);
+      EXPECT_EQ(applied, estimate);
+      continue;
+    }
+    latest[name] = Eigen::Vector2d(estimate[0], estimate[1]);
+    Eigen::MatrixXd j(2 * latest.size(), 3);
+    Eigen::VectorXd e(2 * latest.size());
+    int k = 0;
+    for (const auto& [view, value] : latest) {
+      j.middleRows<2>(2 * k) = jacobians.at(view);
+      e.segment<2>(2 * k) = value;
+      ++k;
+    }
+    const Eigen::Vector3d t = j.completeOrthogonalDecomposition().solve(e);
+    const Eigen::Vector2d expected = latest[name] - jacobians.at(name) * t;
+    EXPECT_NEAR(applied[0], expected.x(), 1e-6);
+    EXPECT_NEAR(applied[1], expected.y(), 1e-6);
     ++checked;
   }
   EXPECT_EQ(checked, 20);

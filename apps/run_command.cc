@@ -6,11 +6,11 @@
 #include "commands.h"
 #include "progress_printer.h"
 #include "train_args.h"
-#include "workflow/run_pipeline.h"
 
 #include "train/train_options.h"
 #include "util/error.h"
 #include "util/parallel.h"
+#include "workflow/run_pipeline.h"
 
 #include <cstdio>
 #include <optional>

@@ -72,14 +72,14 @@ camera::AffineCamera NadirDsmCamera(const io::SceneManifest& manifest,
   camera::AffineCamera nadir = manifest.nadir;
   if (nadir_samples_per_cell <= 0) return nadir;
   // The raster spans the normalised square [-1, 1]^2, i.e. 2s metres along each axis.
-  const double needed = std::ceil(2.0 * manifest.frame.scale_m * nadir_samples_per_cell /
-                                  cell_size_m - 1e-9);
+  const double needed =
+      std::ceil(2.0 * manifest.frame.scale_m * nadir_samples_per_cell / cell_size_m - 1e-9);
   constexpr double kMaxSide = 32768;  // a 1 G-pixel render is a mistake, not a request
   if (needed > kMaxSide) {
     throw ConfigError("dsm: the nadir render would need " + Num(needed) +
                       " pixels per side; expected fewer nadir samples per cell or a larger cell "
-                      "(--nadir-samples=" + Num(nadir_samples_per_cell) + ", --cell-size=" +
-                      Num(cell_size_m) + ")");
+                      "(--nadir-samples=" +
+                      Num(nadir_samples_per_cell) + ", --cell-size=" + Num(cell_size_m) + ")");
   }
   nadir.width = std::max(nadir.width, static_cast<int>(needed));
   nadir.height = std::max(nadir.height, static_cast<int>(needed));

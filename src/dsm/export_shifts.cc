@@ -1,8 +1,7 @@
 #include "dsm/export_shifts.h"
 
-#include "flow/image_shift.h"
-
 #include "dsm/run_manifest.h"
+#include "flow/image_shift.h"
 #include "train/training_scene.h"
 #include "util/error.h"
 

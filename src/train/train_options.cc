@@ -1,7 +1,6 @@
 #include "train/train_options.h"
 
 #include "flow/image_shift.h"
-
 #include "util/error.h"
 
 #include <nlohmann/json.hpp>

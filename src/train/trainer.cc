@@ -1,8 +1,7 @@
 #include "train/trainer.h"
 
-#include "flow/image_shift.h"
-
 #include "camera/affine_camera.h"
+#include "flow/image_shift.h"
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
 #include "train/initialization.h"

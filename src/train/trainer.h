@@ -17,7 +17,8 @@
 //   train_log.jsonl     one JSON object per iteration: iteration, view, loss terms, Gaussian
 //                       count, time per phase in ms; with the flow, "flow_shift_px" [dx, dy]
 //                       and "flow_accepted" (flow_frame mean or scene: also the estimate
-//                       before the frame fix, "flow_estimate_px"); with learn-wv, "camera_offset_uv" [b_u, b_v]
+//                       before the frame fix, "flow_estimate_px"); with learn-wv,
+//                       "camera_offset_uv" [b_u, b_v]
 //   checkpoint.bin      every checkpoint_every iterations (train/checkpoint.h)
 //   model.ply           the final model, standard 3DGS PLY (train/trained_run.h)
 //   cameras.json        the learned per-view appearance, and (trained_run.h) the last flow
@@ -54,8 +55,8 @@ std::vector<float>& GroupParams(splat::GaussianModel& m, GaussianGroup g);
 struct ViewFlowShift {
   double dx_px = 0;
   double dy_px = 0;
-  bool accepted = false;  // within the gate, so the warp was applied
-  int iteration = 0;      // iteration of the estimate, 0 = never estimated
+  bool accepted = false;                          // within the gate, so the warp was applied
+  int iteration = 0;                              // iteration of the estimate, 0 = never estimated
   double estimate_dx_px = 0, estimate_dy_px = 0;  // the estimator's shift, before any frame fix
 };
 

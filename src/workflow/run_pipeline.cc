@@ -1,7 +1,5 @@
 #include "workflow/run_pipeline.h"
 
-#include "workflow/run_state.h"
-
 #include "dsm/export_shifts.h"
 #include "dsm/fused_products.h"
 #include "dsm/render_products.h"
@@ -14,6 +12,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/version.h"
+#include "workflow/run_state.h"
 
 #include <nlohmann/json.hpp>
 

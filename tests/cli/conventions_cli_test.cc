@@ -56,8 +56,7 @@ TEST(ConventionsCli, EveryCommandHasHelpWithTheSharedOptions) {
     const auto r = RunEogs({command, "--help"});
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_THAT(r.out, HasSubstr("eogs " + command)) << command;
-    for (const char* option :
-         {"--quiet", "--progress", "--config", "--json-usage", "--threads"}) {
+    for (const char* option : {"--quiet", "--progress", "--config", "--json-usage", "--threads"}) {
       EXPECT_THAT(r.out, HasSubstr(option)) << command << " --help lacks " << option;
     }
   }

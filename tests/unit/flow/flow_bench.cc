@@ -10,7 +10,6 @@
 // cameras, their bias.
 //   eogs_flow_bench <observation.tif> <render_image.tif>
 #include "flow/image_shift.h"
-
 #include "io/raster_io.h"
 
 #include <gdal.h>

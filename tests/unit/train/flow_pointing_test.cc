@@ -7,13 +7,13 @@
 // ORIGINAL camera (one flat Gaussian per pixel, coloured by the pixel, at 0 ± 2 cm), so it is
 // aligned with the image and textured like it; it is rendered by the real rasterizer through both
 // cameras.
-#include "flow/image_shift.h"
 #include "jax_manifest.h"
 #include "test_support.h"
 
 #include "camera/affine_fit.h"
 #include "camera/pixel_convention.h"
 #include "camera/scene_frame.h"
+#include "flow/image_shift.h"
 #include "io/dataset_json.h"
 #include "io/raster_io.h"
 #include "splat/gaussian_model.h"

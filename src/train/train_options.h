@@ -125,7 +125,9 @@ struct TrainOptions {
   // translation of the whole model changes no image, so the flow cannot see it, and "mean"
   // still lets the model drift in height. On `eogs synth` with ±1.5 px pointing errors (96 m,
   // 1500 iterations, flow from 500) "mean" recovered the errors only up to such a translation
-  // (up to 0.8 px per view, a ~1 m vertical move of the model; RMS 0.11 px after it).
+  // (up to 0.8 px per view, a ~1 m vertical move of the model; RMS 0.11 px after it). On JAX_068's
+  // raw RPCs with DIS fast, "scene" kept every estimate within ±0.3 px where "free" slid to −7 px,
+  // and scored the same (TSDF 1.250 vs 1.254 m, nadir 1.33 vs 1.26): "free" stays the default.
   std::string flow_frame = "free";
 
   // ---- learn-wv (METHOD §6.8) ----

@@ -3,6 +3,7 @@
 // truth DSM ± 1 m as the reference does) -> a short EOGS++-preset training -> `eogs dsm` (TSDF)
 // on the truth grid -> scored with the eval library against the generated truth, next to a
 // flat plane.
+#include "known_answer_scene.h"
 #include "research_manifest.h"
 #include "test_support.h"
 
@@ -47,21 +48,7 @@ KnownAnswer TrainAndScore(int iterations) {
   test::TempDir dir;
   const auto start = std::chrono::steady_clock::now();
   const fs::path syn = dir / "syn";
-  const test::CommandResult made = test::RunEogs({"synth",
-                                                  "-o",
-                                                  syn.string(),
-                                                  "--size-m",
-                                                  "96",
-                                                  "--gsd",
-                                                  "0.5",
-                                                  "--views",
-                                                  "8",
-                                                  "--max-building-height",
-                                                  "20",
-                                                  "--seed",
-                                                  "1",
-                                                  "--threads",
-                                                  "2"});
+  const test::CommandResult made = test::MakeKnownAnswerScene(syn);
   EXPECT_EQ(made.exit_code, 0) << made.err;
   if (made.exit_code != 0) return {};
 

@@ -7,6 +7,7 @@
 // J_v·t (J_v the camera's pixel Jacobian) and changes no image, so the errors are known up to
 // that gauge. The test fits t by least squares to (−shift_v − error_v) over the training views
 // (3 unknowns against 2 per view) and checks what is left.
+#include "known_answer_scene.h"
 #include "research_manifest.h"
 #include "test_support.h"
 
@@ -51,23 +52,7 @@ FlowRecovery TrainWithInjectedPointingErrors(int iterations) {
   GDALAllRegister();
   test::TempDir dir;
   const fs::path syn = dir / "syn";
-  const test::CommandResult made = test::RunEogs({"synth",
-                                                  "-o",
-                                                  syn.string(),
-                                                  "--size-m",
-                                                  "96",
-                                                  "--gsd",
-                                                  "0.5",
-                                                  "--views",
-                                                  "8",
-                                                  "--max-building-height",
-                                                  "20",
-                                                  "--seed",
-                                                  "1",
-                                                  "--pointing-error-px",
-                                                  "1.5",
-                                                  "--threads",
-                                                  "2"});
+  const test::CommandResult made = test::MakeKnownAnswerScene(syn, {"--pointing-error-px", "1.5"});
   EXPECT_EQ(made.exit_code, 0) << made.err;
   if (made.exit_code != 0) return {};
   std::ifstream truth_file(syn / "truth" / "SYN_truth.json");

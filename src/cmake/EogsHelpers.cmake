@@ -3,7 +3,11 @@
 add_library(eogs_warnings INTERFACE)
 target_compile_options(eogs_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual
-  $<$<BOOL:${EOGS_WERROR}>:-Werror>)
+  $<$<BOOL:${EOGS_WERROR}>:-Werror>
+  # GCC 12 reports a false "may be used uninitialized" inside Eigen's AVX-512 reductions
+  # (_mm512_extractf64x4_pd on _mm256_undefined_pd) whenever -march=native enables AVX-512:
+  # the warning is in the compiler's own intrinsics header, not in our code.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 add_library(eogs_flags INTERFACE)
 if(EOGS_NATIVE)

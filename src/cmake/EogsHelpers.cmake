@@ -6,8 +6,9 @@ target_compile_options(eogs_warnings INTERFACE
   $<$<BOOL:${EOGS_WERROR}>:-Werror>
   # GCC 12 reports a false "may be used uninitialized" inside Eigen's AVX-512 reductions
   # (_mm512_extractf64x4_pd on _mm256_undefined_pd) whenever -march=native enables AVX-512:
-  # the warning is in the compiler's own intrinsics header, not in our code.
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  # the warning is in the compiler's own intrinsics header, not in our code. Portable builds
+  # (EOGS_NATIVE=OFF) keep the warning.
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<BOOL:${EOGS_NATIVE}>>:-Wno-maybe-uninitialized>)
 
 add_library(eogs_flags INTERFACE)
 if(EOGS_NATIVE)

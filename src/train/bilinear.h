@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <utility>
 
 namespace eogs::train {
@@ -56,10 +57,19 @@ inline T TapValue(const T* plane, int width, int height, int x, int y) {
 template <typename T>
 inline BilinearSample<T> SampleBilinear(const T* plane, int width, int height, T u, T v) {
   const BilinearTaps<T> t = TapsAt(u, v, width, height);
-  const T v00 = TapValue(plane, width, height, t.x0, t.y0);
-  const T v10 = TapValue(plane, width, height, t.x0 + 1, t.y0);
-  const T v01 = TapValue(plane, width, height, t.x0, t.y0 + 1);
-  const T v11 = TapValue(plane, width, height, t.x0 + 1, t.y0 + 1);
+  T v00, v10, v01, v11;
+  if (t.x0 >= 0 && t.y0 >= 0 && t.x0 + 1 < width && t.y0 + 1 < height) {  // no zero padding
+    const T* r0 = plane + static_cast<std::ptrdiff_t>(t.y0) * width + t.x0;
+    v00 = r0[0];
+    v10 = r0[1];
+    v01 = r0[width];
+    v11 = r0[width + 1];
+  } else {
+    v00 = TapValue(plane, width, height, t.x0, t.y0);
+    v10 = TapValue(plane, width, height, t.x0 + 1, t.y0);
+    v01 = TapValue(plane, width, height, t.x0, t.y0 + 1);
+    v11 = TapValue(plane, width, height, t.x0 + 1, t.y0 + 1);
+  }
   BilinearSample<T> s;
   s.value = (T(1) - t.fy) * ((T(1) - t.fx) * v00 + t.fx * v10) +
             t.fy * ((T(1) - t.fx) * v01 + t.fx * v11);
@@ -88,6 +98,14 @@ inline void ScatterBilinear(T* plane, int width, int height, T u, T v, T grad) {
   const BilinearTaps<T> t = TapsAt(u, v, width, height);
   const T w[4] = {
       (T(1) - t.fx) * (T(1) - t.fy), t.fx * (T(1) - t.fy), (T(1) - t.fx) * t.fy, t.fx * t.fy};
+  if (t.x0 >= 0 && t.y0 >= 0 && t.x0 + 1 < width && t.y0 + 1 < height) {  // all 4 taps inside
+    T* r0 = plane + static_cast<std::ptrdiff_t>(t.y0) * width + t.x0;
+    r0[0] += grad * w[0];
+    r0[1] += grad * w[1];
+    r0[width] += grad * w[2];
+    r0[width + 1] += grad * w[3];
+    return;
+  }
   const int xs[4] = {t.x0, t.x0 + 1, t.x0, t.x0 + 1};
   const int ys[4] = {t.y0, t.y0, t.y0 + 1, t.y0 + 1};
   for (int k = 0; k < 4; ++k) {

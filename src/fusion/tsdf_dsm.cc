@@ -78,15 +78,26 @@ TsdfDsm DsmFromTsdf(const TsdfVolume& volume,
         // Continuous column index: column i has its centre at origin + (i + 0.5)·voxel.
         const double ci = (e - center_utm.x() - origin.x()) / voxel - 0.5;
         const double cj = (n - center_utm.y() - origin.y()) / voxel - 0.5;
-        const int i0 = static_cast<int>(std::floor(ci)), j0 = static_cast<int>(std::floor(cj));
-        const double fx = ci - i0, fy = cj - j0;
-        const ColumnSurface* c00 = column(i0, j0);
-        const ColumnSurface* c10 = column(i0 + 1, j0);
-        const ColumnSurface* c01 = column(i0, j0 + 1);
-        const ColumnSurface* c11 = column(i0 + 1, j0 + 1);
+        // Bilinear between the 4 surrounding column surfaces; on an axis where the cell centre
+        // coincides with a column centre, only that column (no neighbour is needed there).
+        const auto on_centre = [](double f) { return f < 1e-6 || f > 1 - 1e-6; };
+        int i_lo = static_cast<int>(std::floor(ci)), j_lo = static_cast<int>(std::floor(cj));
+        double fx = ci - i_lo, fy = cj - j_lo;
+        int i_hi = i_lo + 1, j_hi = j_lo + 1;
+        if (on_centre(fx)) {
+          i_lo = i_hi = static_cast<int>(std::lround(ci));
+          fx = 0;
+        }
+        if (on_centre(fy)) {
+          j_lo = j_hi = static_cast<int>(std::lround(cj));
+          fy = 0;
+        }
+        const ColumnSurface* c00 = column(i_lo, j_lo);
+        const ColumnSurface* c10 = column(i_hi, j_lo);
+        const ColumnSurface* c01 = column(i_lo, j_hi);
+        const ColumnSurface* c11 = column(i_hi, j_hi);
         double z = 0, w = 0;
-        const bool exact = fx < 1e-6 || fx > 1 - 1e-6 || fy < 1e-6 || fy > 1 - 1e-6;
-        if (c00 && c10 && c01 && c11 && !exact) {
+        if (c00 && c10 && c01 && c11) {
           z = (1 - fy) * ((1 - fx) * c00->z_m + fx * c10->z_m) +
               fy * ((1 - fx) * c01->z_m + fx * c11->z_m);
           w = (1 - fy) * ((1 - fx) * c00->weight + fx * c10->weight) +

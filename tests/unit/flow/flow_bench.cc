@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <vector>
 
@@ -59,6 +60,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: eogs_flow_bench <JAX_068_001_RGB.tif> [render_image.tif]\n");
     return 2;
   }
+  // As `eogs train`: keep freed memory in the heap (no page faults on re-allocation).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   GDALAllRegister();
   const eogs::io::GeoRaster raster = eogs::io::ReadGeoRaster(argv[1]);
   ImageF observation = raster.data;

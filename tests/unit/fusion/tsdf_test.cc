@@ -238,6 +238,33 @@ TEST(Tsdf, PriorsFloorIsolatedVoxelAndColumnFill) {
   EXPECT_FALSE(volume.Surface(100, 100).observed);
 }
 
+// A DSM grid on the columns' lattice in x but half a cell off in y interpolates the two
+// columns it falls between (not the nearest one) and leaves x exact.
+TEST(Tsdf, DsmInterpolatesOnlyAlongTheAxisOffTheColumnLattice) {
+  TsdfOptions options;
+  options.apply_priors = false;
+  TsdfVolume volume(options, BoxBounds(), 100.0);
+  // Column (10, 10): surface 1/3 voxel above the centre of k = 30; column (10, 11): of k = 40.
+  for (const auto& [j, k] : {std::pair{10, 30}, std::pair{11, 40}}) {
+    volume.SetVoxelForTest(10, j, k + 1, {0.4f, 2.0f});
+    volume.SetVoxelForTest(10, j, k, {-0.2f, 2.0f});
+  }
+  volume.FinishIntegrationForTest();
+  const double z10 = volume.Surface(10, 10).z_m, z11 = volume.Surface(10, 11).z_m;
+  ASSERT_NEAR(z11 - z10, 10 * options.voxel_m, 1e-6);
+  const double v = volume.voxel_m();
+  const Eigen::Vector3d lo = volume.origin_m() + kCenterUtm;
+  io::RasterGrid grid;
+  grid.width = 1;
+  grid.height = 1;
+  // The one cell's centre: x on column 10's centre, y halfway between rows 10 and 11.
+  grid.geotransform = {lo.x() + 10 * v, v, 0.0, lo.y() + 11.5 * v, 0.0, -v};
+  grid.crs_wkt = io::CrsWktFromUserInput("EPSG:32617", "epsg");
+  const TsdfDsm dsm = DsmFromTsdf(volume, kCenterUtm, kEpsg, grid);
+  EXPECT_NEAR(dsm.dsm.data.at(0, 0, 0), 0.5 * (z10 + z11) + kCenterUtm.z(), 1e-4);
+  EXPECT_NEAR(dsm.confidence.data.at(0, 0, 0), 2.0, 1e-5);
+}
+
 TEST(Tsdf, BlocksScaleWithTheSurfaceNotTheBox) {
   // A flat plane under a 256 m × 256 m × 120 m box: the dense box holds 64 × 64 × 31 blocks.
   BoxScene flat;

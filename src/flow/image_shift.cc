@@ -7,8 +7,10 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <initializer_list>
 #include <utility>
 #include <vector>
 
@@ -28,54 +30,75 @@ std::vector<float> Gray(const util::ImageF& image) {
   return gray;
 }
 
-// Value at fraction q of the sorted finite values (nth_element on a copy).
-float Quantile(std::vector<float> values, double q) {
-  if (values.empty()) return 0.0f;
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
-
-// The values at fractions q_low and q_high of the sorted finite values of a and b together, as
-// Quantile on their concatenation, without sorting it: a histogram of 4096 bins between the
-// extremes finds the bin of each rank, and a selection within that bin gives the exact value.
-std::pair<float, float> JointQuantiles(const std::vector<float>& a,
-                                       const std::vector<float>& b,
-                                       double q_low,
-                                       double q_high) {
+// The values of the given ranks (0 = smallest) among the finite values of all `sets` together,
+// exactly as selecting them from the sorted concatenation, without sorting or copying it: a
+// histogram of 4096 bins between the extremes finds the bin of each rank, and a selection among
+// the values of that bin gives the value. `ranks` must be < the number of finite values.
+template <std::size_t kRanks>
+std::array<float, kRanks> ValuesAtRanks(std::initializer_list<const std::vector<float>*> sets,
+                                        const std::array<std::size_t, kRanks>& ranks) {
   float lo = INFINITY, hi = -INFINITY;
-  std::size_t n = 0;
-  for (const auto* v : {&a, &b})
+  for (const auto* v : sets)
     for (float x : *v)
-      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x), ++n;
-  if (n == 0) return {0.0f, 0.0f};
-  if (!(hi > lo)) return {lo, lo};
+      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+  std::array<float, kRanks> out;
+  if (!(hi > lo)) {
+    out.fill(lo);
+    return out;
+  }
   constexpr int kBins = 4096;
   const double scale = kBins / (static_cast<double>(hi) - lo);
   const auto bin_of = [&](float x) {
     return std::min(kBins - 1, static_cast<int>((static_cast<double>(x) - lo) * scale));
   };
   std::vector<std::size_t> count(kBins, 0);
-  for (const auto* v : {&a, &b})
+  for (const auto* v : sets)
     for (float x : *v)
       if (std::isfinite(x)) ++count[bin_of(x)];
-  const auto value_at_rank = [&](std::size_t k) {
-    int bin = 0;
-    std::size_t below = 0;  // values in bins before `bin`
-    while (below + count[bin] <= k) below += count[bin++];
-    std::vector<float> in_bin;
-    in_bin.reserve(count[bin]);
-    for (const auto* v : {&a, &b})
-      for (float x : *v)
-        if (std::isfinite(x) && bin_of(x) == bin) in_bin.push_back(x);
-    const auto r = static_cast<std::ptrdiff_t>(k - below);
-    std::nth_element(in_bin.begin(), in_bin.begin() + r, in_bin.end());
-    return in_bin[static_cast<std::size_t>(r)];
-  };
-  const auto rank = [&](double q) {
-    return static_cast<std::size_t>(q * static_cast<double>(n - 1));
-  };
-  return {value_at_rank(rank(q_low)), value_at_rank(rank(q_high))};
+  std::array<int, kRanks> bin{};
+  std::array<std::size_t, kRanks> below{};  // values in the bins before bin[r]
+  for (std::size_t r = 0; r < kRanks; ++r) {
+    while (below[r] + count[bin[r]] <= ranks[r]) below[r] += count[bin[r]++];
+  }
+  std::array<std::vector<float>, kRanks> in_bin;
+  for (std::size_t r = 0; r < kRanks; ++r) in_bin[r].reserve(count[bin[r]]);
+  for (const auto* v : sets)
+    for (float x : *v) {
+      if (!std::isfinite(x)) continue;
+      const int b = bin_of(x);
+      for (std::size_t r = 0; r < kRanks; ++r)
+        if (b == bin[r]) in_bin[r].push_back(x);
+    }
+  for (std::size_t r = 0; r < kRanks; ++r) {
+    const auto k = static_cast<std::ptrdiff_t>(ranks[r] - below[r]);
+    std::nth_element(in_bin[r].begin(), in_bin[r].begin() + k, in_bin[r].end());
+    out[r] = in_bin[r][static_cast<std::size_t>(k)];
+  }
+  return out;
+}
+
+// Rank of fraction q among n sorted values: floor(q·(n − 1)).
+std::size_t RankOf(double q, std::size_t n) {
+  return static_cast<std::size_t>(q * static_cast<double>(n - 1));
+}
+
+// Value at fraction q of the sorted (finite) values; 0 for none.
+float Quantile(const std::vector<float>& values, double q) {
+  if (values.empty()) return 0.0f;
+  return ValuesAtRanks<1>({&values}, {RankOf(q, values.size())})[0];
+}
+
+// The values at fractions q_low and q_high of the sorted finite values of a and b together.
+std::pair<float, float> JointQuantiles(const std::vector<float>& a,
+                                       const std::vector<float>& b,
+                                       double q_low,
+                                       double q_high) {
+  std::size_t n = 0;
+  for (const auto* v : {&a, &b})
+    for (float x : *v) n += std::isfinite(x);
+  if (n == 0) return {0.0f, 0.0f};
+  const auto q = ValuesAtRanks<2>({&a, &b}, {RankOf(q_low, n), RankOf(q_high, n)});
+  return {q[0], q[1]};
 }
 
 cv::Mat ToEightBit(const std::vector<float>& gray, int h, int w, float low, float high) {
@@ -86,7 +109,8 @@ cv::Mat ToEightBit(const std::vector<float>& gray, int h, int w, float low, floa
     for (int x = 0; x < w; ++x) {
       const float g = gray[static_cast<std::size_t>(y) * w + x];
       const float v = std::isfinite(g) ? (g - low) * scale : 0.0f;
-      row[x] = static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 255.0f)));
+      // std::lround of a value in [0, 255]: exact in double, without the library call.
+      row[x] = static_cast<std::uint8_t>(static_cast<double>(std::clamp(v, 0.0f, 255.0f)) + 0.5);
     }
   }
   return out;
@@ -98,12 +122,8 @@ double Reduce(const std::vector<float>& flow,
               const std::vector<float>& weights,
               ShiftReduction reduction) {
   if (weights.empty()) {
-    if (reduction == ShiftReduction::kMedian) {  // O(n) selection, no sort
-      std::vector<float> copy = flow;
-      const auto k = static_cast<std::ptrdiff_t>((copy.size() - 1) / 2);
-      std::nth_element(copy.begin(), copy.begin() + k, copy.end());
-      return copy[static_cast<std::size_t>(k)];
-    }
+    if (reduction == ShiftReduction::kMedian)  // the value of rank (n − 1)/2
+      return ValuesAtRanks<1>({&flow}, {(flow.size() - 1) / 2})[0];
     double sum = 0;
     for (float v : flow) sum += v;
     return sum / static_cast<double>(flow.size());
@@ -174,7 +194,7 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
   for (std::size_t i = 0; i < fx.size(); ++i)
     deviation[i] =
         static_cast<float>(std::abs(fx[i] - shift.dx_px) + std::abs(fy[i] - shift.dy_px));
-  shift.spread_px = Quantile(std::move(deviation), 0.5);
+  shift.spread_px = Quantile(deviation, 0.5);
   shift.response = 1.0;
   return shift;
 }

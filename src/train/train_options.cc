@@ -52,6 +52,7 @@ const std::vector<Field>& Fields() {
       {"prune_opacity_logit", &TrainOptions::prune_opacity_logit},
       {"prune_translucent_below", &TrainOptions::prune_translucent_below},
       {"prune_translucent_after", &TrainOptions::prune_translucent_after},
+      {"prune_translucent_after_reset", &TrainOptions::prune_translucent_after_reset},
       {"lr_camera", &TrainOptions::lr_camera},
       {"camera_adam_eps", &TrainOptions::camera_adam_eps},
       {"in_shadow_init", &TrainOptions::in_shadow_init},
@@ -208,6 +209,11 @@ void TrainOptions::Check(const std::string& source) const {
           s);
   Require(
       prune_translucent_after >= 0, "prune_translucent_after", ">= 0", prune_translucent_after, s);
+  Require(prune_translucent_after_reset >= 0,
+          "prune_translucent_after_reset",
+          ">= 0",
+          prune_translucent_after_reset,
+          s);
   Require(
       in_shadow_init >= 0 && in_shadow_init <= 1, "in_shadow_init", "in [0, 1]", in_shadow_init, s);
   Require(lambda_dssim >= 0 && lambda_dssim <= 1, "lambda_dssim", "in [0, 1]", lambda_dssim, s);

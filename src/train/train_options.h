@@ -48,14 +48,16 @@ struct TrainOptions {
   double adam_eps = 1e-15;            // > 0
   double prune_opacity_logit = -6.0;  // Gaussians with logit below are removed every iteration
   // Translucency pruning (our addition; the reference never does it: set 0 for its behaviour):
-  // from iteration > prune_translucent_after (counted from the last opacity reset when resets
-  // are on), also remove every iteration the Gaussians whose opacity is below
+  // from iteration > prune_translucent_after (after an opacity reset: more than
+  // prune_translucent_after_reset iterations after it), also remove every iteration the
+  // Gaussians whose opacity is below
   // prune_translucent_below. Against the "fog" of translucent Gaussians (opacity ~0.01, the
   // initial value) that the per-view colour correction absorbs and that pulls the
   // non-normalised altitude render up: on JAX_068 (EOGS preset, rgb, 5000 iterations, with
   // shadows from 500) nadir MAE 1.41 m at 0.1, 1.75 m at 0.03, 5.41 m without either change.
   double prune_translucent_below = 0.1;  // opacity, [0, 1); 0 = off (the reference)
   int prune_translucent_after = 300;     // iterations, >= 0
+  int prune_translucent_after_reset = 300;  // iterations after a reset, >= 0
 
   // ---- camera optimiser (METHOD §2.3–2.4), Adam over colour correction and γ ----
   double lr_camera = 0.01;

@@ -115,11 +115,14 @@ int LastOpacityResetBefore(const TrainOptions& o, int it) {
 
 // The pruning threshold (an opacity logit) after iteration `it`: prune_opacity_logit, raised to
 // the logit of prune_translucent_below once translucency pruning is active, i.e. more than
-// prune_translucent_after iterations after the start or the last opacity reset before `it`
-// (the reset of iteration `it` itself comes after this pruning).
+// prune_translucent_after iterations after the start, or more than
+// prune_translucent_after_reset after the last opacity reset before `it` (the reset of
+// iteration `it` itself comes after this pruning).
 double PruneLogit(const TrainOptions& o, int it) {
   if (o.prune_translucent_below <= 0) return o.prune_opacity_logit;
-  if (it - LastOpacityResetBefore(o, it) <= o.prune_translucent_after) return o.prune_opacity_logit;
+  const int last_reset = LastOpacityResetBefore(o, it);
+  const int delay = last_reset > 0 ? o.prune_translucent_after_reset : o.prune_translucent_after;
+  if (it - last_reset <= delay) return o.prune_opacity_logit;
   return std::max(o.prune_opacity_logit, splat::Logit(o.prune_translucent_below));
 }
 

@@ -92,13 +92,15 @@ TEST(Trainer, PhotometricLossFallsAndPruningRuns) {
 
 // A state for the opacity schedule tests: opacities frozen (no learning, no sparsity loss),
 // every third Gaussian at opacity 0.5 and the others at the initial 0.01; translucency pruning
-// below 0.05 after a delay of 2 iterations; a reset caps the opacities at 0.02.
+// below 0.05 after a delay of 2 iterations (from the start and after a reset); a reset caps
+// the opacities at 0.02.
 struct FrozenOpacities {
   explicit FrozenOpacities(TrainOptions base) : o(std::move(base)) {
     o.lr_opacity = 1e-12;
     o.weight_opacity = 0;
     o.prune_translucent_below = 0.05;
     o.prune_translucent_after = 2;
+    o.prune_translucent_after_reset = 2;
     o.opacity_reset_value = 0.02;  // a reset leaves every Gaussian below the threshold
     scene = testing::SyntheticScene(o);
     fresh = InitialTrainState(scene, o);
@@ -122,7 +124,8 @@ struct FrozenOpacities {
 };
 
 // Translucency pruning: nothing beyond the logit −6 rule up to prune_translucent_after, then
-// every Gaussian below prune_translucent_below goes; an opacity reset restarts the delay.
+// every Gaussian below prune_translucent_below goes; an opacity reset restarts the delay
+// (prune_translucent_after_reset).
 TEST(Trainer, TranslucencyPruningStartsAfterItsDelay) {
   FrozenOpacities f(ShortOptions(1));
   TrainOptions& o = f.o;
@@ -139,6 +142,11 @@ TEST(Trainer, TranslucencyPruningStartsAfterItsDelay) {
   // Pruned at 3, then reset to 0.02 at 3: iteration 4 is the first after the reset, so the
   // reset Gaussians stay (counting from the start they would all go).
   EXPECT_EQ(count_after(4, 3), opaque);
+  // The delay after a reset is its own option: with 10, the reset Gaussians are still there at
+  // 6 (more than 2 after the reset at 3), and the delay from the start is unchanged.
+  o.prune_translucent_after_reset = 10;
+  EXPECT_EQ(count_after(6, 3), opaque);
+  EXPECT_EQ(count_after(3, 0), opaque);
   o.prune_translucent_below = 0;  // off (the reference): nothing is pruned
   EXPECT_EQ(count_after(5, 0), fresh.model.size());
 }

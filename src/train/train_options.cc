@@ -303,6 +303,7 @@ TrainOptions PresetOptions(const std::string& name) {
   o.early_stop_patience = 600;
   o.early_stop_check_every = 10;
   o.flow_estimator = "dis";
+  o.flow_frame = "scene";
   return o;
 }
 

@@ -129,7 +129,10 @@ struct TrainOptions {
   // 1500 iterations, flow from 500) "mean" recovered the errors only up to such a translation
   // (up to 0.8 px per view, a ~1 m vertical move of the model; RMS 0.11 px after it). On JAX_068's
   // raw RPCs with DIS fast, "scene" kept every estimate within ±0.3 px where "free" slid to −7 px,
-  // and scored the same (TSDF 1.250 vs 1.254 m, nadir 1.33 vs 1.26): "free" stays the default.
+  // and scored the same (TSDF 1.250 vs 1.254 m, nadir 1.33 vs 1.26): "free" stays the EOGS
+  // default. The eogspp preset uses "scene": with its opacity resets the free frame let the
+  // model rise 4 m on JAX_068's bundle-adjusted RPCs (one world translation explained all 8
+  // views' 2–8.5 px shifts to 0.13 px RMS) and scored nadir/TSDF 1.86/1.99 m against 1.73/1.87.
   std::string flow_frame = "free";
 
   // ---- learn-wv (METHOD §6.8) ----

@@ -83,6 +83,7 @@ TEST(TrainOptions, PresetsAreTheEogsDefaultsAndEogspp) {
   EXPECT_EQ(pp.flow_dis_preset, "medium");
   EXPECT_EQ(pp.flow_reduction, "median");
   EXPECT_EQ(pp.flow_start_iteration, 1500);
+  EXPECT_EQ(pp.flow_frame, "scene");
   EXPECT_FALSE(pp.learn_wv);
   EXPECT_NO_THROW(pp.Check());
   // The example config of the preset gives the same options over the EOGS defaults.

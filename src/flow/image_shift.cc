@@ -169,6 +169,8 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
   const cv::Mat obs8 = ToEightBit(obs, h, w, low, high);
   const cv::Mat ren8 = ToEightBit(ren, h, w, low, high);
   cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(OpenCvPreset(options.dis_preset));
+  if (options.dis_refinement_iterations >= 0)
+    dis->setVariationalRefinementIterations(options.dis_refinement_iterations);
   cv::Mat flow;  // CV_32FC2: obs(p) ≈ ren(p + flow(p))
   dis->calc(obs8, ren8, flow);
   std::vector<float> fx, fy, wts;  // the flow of the usable pixels and their weights

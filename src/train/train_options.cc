@@ -80,6 +80,7 @@ const std::vector<Field>& Fields() {
       {"early_stop_check_every", &TrainOptions::early_stop_check_every},
       {"flow_estimator", &TrainOptions::flow_estimator},
       {"flow_dis_preset", &TrainOptions::flow_dis_preset},
+      {"flow_dis_refinement_iterations", &TrainOptions::flow_dis_refinement_iterations},
       {"flow_reduction", &TrainOptions::flow_reduction},
       {"flow_frame", &TrainOptions::flow_frame},
       {"flow_max_shift_px", &TrainOptions::flow_max_shift_px},
@@ -269,6 +270,11 @@ void TrainOptions::Check(const std::string& source) const {
           "flow_dis_preset",
           "one of ultrafast, fast, medium",
           "'" + flow_dis_preset + "'",
+          s);
+  Require(flow_dis_refinement_iterations >= -1,
+          "flow_dis_refinement_iterations",
+          ">= -1 (-1 = the preset's)",
+          flow_dis_refinement_iterations,
           s);
   Require(flow::ShiftReductionFromName(flow_reduction).has_value(),
           "flow_reduction",

@@ -111,6 +111,8 @@ struct TrainOptions {
   // ---- optical-flow pointing correction (METHOD §6, estimator of the deviation table) ----
   std::string flow_estimator = "none";     // "none" (EOGS), "dis" (EOGS++), "phase_correlate"
   std::string flow_dis_preset = "medium";  // "ultrafast", "fast", "medium"
+  // DIS variational refinement iterations per scale, -1 = the preset's (flow::ShiftOptions).
+  int flow_dis_refinement_iterations = -1;
   std::string flow_reduction = "median";   // "median" or "mean" of the DIS flow field
   double flow_max_shift_px = 5.0;          // applied when (|dx| + |dy|)/2 < this, > 0
   int flow_start_iteration = 1500;         // active when iteration > this

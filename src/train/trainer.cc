@@ -176,6 +176,7 @@ flow::ShiftOptions FlowOptions(const TrainOptions& o) {
   flow::ShiftOptions f;
   f.estimator = *flow::ShiftEstimatorFromName(o.flow_estimator);
   f.dis_preset = *flow::DisPresetFromName(o.flow_dis_preset);
+  f.dis_refinement_iterations = o.flow_dis_refinement_iterations;
   f.reduction = *flow::ShiftReductionFromName(o.flow_reduction);
   f.max_shift_px = o.flow_max_shift_px;
   return f;

@@ -82,11 +82,14 @@ int main(int argc, char** argv) {
     eogs::flow::ShiftEstimator estimator;
     eogs::flow::DisPreset preset;
     bool mean;  // mean of the flow field instead of its median
+    int refinement = -1;  // DIS variational refinement iterations, -1 = the preset's
   };
   const Case cases[] = {
       {"dis_medium", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kMedium, false},
       {"dis_medium_mean", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kMedium, true},
+      {"dis_medium_vr0", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kMedium, false, 0},
       {"dis_fast", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kFast, false},
+      {"dis_fast_vr0", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kFast, false, 0},
       {"dis_ultrafast", eogs::flow::ShiftEstimator::kDis, eogs::flow::DisPreset::kUltrafast, false},
       {"phase_correlate",
        eogs::flow::ShiftEstimator::kPhaseCorrelate,
@@ -98,6 +101,7 @@ int main(int argc, char** argv) {
     o.estimator = c.estimator;
     o.dis_preset = c.preset;
     if (c.mean) o.reduction = eogs::flow::ShiftReduction::kMean;
+    o.dis_refinement_iterations = c.refinement;
     eogs::flow::ImageShift s;
     const Timing t = Median([&] { s = eogs::flow::EstimateImageShift(observation, render, o); });
     std::printf("%-16s wall %7.1f ms  cpu %7.1f ms  shift (%+.3f, %+.3f) px  %s\n",

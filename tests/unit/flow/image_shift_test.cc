@@ -114,6 +114,26 @@ TEST(ImageShift, DisRecoversASubPixelShiftOfARealImage) {
   }
 }
 
+// Without the variational refinement the dense field is rougher but its median is not: the
+// same shifts within 0.1 px, and within 0.05 px of the refined estimate.
+TEST(ImageShift, DisWithoutRefinementRecoversTheSameShift) {
+  EOGS_REQUIRE_JAX068();
+  for (const auto& [dx, dy] : {std::pair{2.5, -1.5}, std::pair{-0.3, 0.7}}) {
+    const ShiftedPair p = MakePair(dx, dy);
+    ShiftOptions o;
+    o.dis_refinement_iterations = 0;
+    const ImageShift s = EstimateImageShift(p.observation, p.render, o);
+    const ImageShift refined = EstimateImageShift(p.observation, p.render, ShiftOptions{});
+    EXPECT_TRUE(s.accepted);
+    EXPECT_NEAR(s.dx_px, dx, 0.1);
+    EXPECT_NEAR(s.dy_px, dy, 0.1);
+    EXPECT_NEAR(s.dx_px, refined.dx_px, 0.05);
+    EXPECT_NEAR(s.dy_px, refined.dy_px, 0.05);
+    // The refinement is what smooths the field: without it the flow spreads more.
+    EXPECT_GT(s.spread_px, refined.spread_px);
+  }
+}
+
 TEST(ImageShift, PhaseCorrelationRecoversASubPixelShiftOfARealImage) {
   EOGS_REQUIRE_JAX068();
   const ShiftedPair p = MakePair(2.5, -1.5);

@@ -116,6 +116,17 @@ TEST(TrainOptions, BooleanAndFlowOptionsParseAndCheck) {
   o = TrainOptions{};
   o.opacity_reset_value = 1.0;
   EXPECT_THROW(o.Check(), ConfigError);
+  o = TrainOptions{};
+  ApplyTrainOverride("train.flow_dis_refinement_iterations=0", &o);
+  EXPECT_EQ(o.flow_dis_refinement_iterations, 0);
+  EXPECT_NO_THROW(o.Check());
+  o.flow_dis_refinement_iterations = -2;
+  try {
+    o.Check();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'train.flow_dis_refinement_iterations' must be >= -1"));
+  }
 }
 
 TEST(TrainOptions, ErrorsNameTheKeyAndTheFile) {

@@ -39,7 +39,8 @@ struct ShiftOptions {
   DisPreset dis_preset = DisPreset::kMedium;
   // DIS only: iterations of the variational refinement at each scale; -1 = the preset's (5 for
   // fast and medium, 0 for ultrafast). The refinement smooths the dense field; its median hardly
-  // moves without it (JAX_068 real pair, medium: within 0.01 px) and medium costs ~45 % less.
+  // moves without it (JAX_068 real pair, medium: within 0.01 px) and medium costs 25–30 % less
+  // on 2 threads (eogs_flow_bench), ~45 % on one.
   int dis_refinement_iterations = -1;
   ShiftReduction reduction = ShiftReduction::kMedian;
   // Accept the shift when (|dx| + |dy|)/2 < max_shift_px (METHOD §6.4: 5 px).

@@ -71,6 +71,7 @@ eogs_add_test(MODULE train
     unit/train/losses_test.cc
     unit/train/train_options_test.cc
     unit/train/trainer_test.cc
+    unit/train/training_scene_test.cc
     unit/train/training_targets_test.cc
     unit/train/view_consistency_test.cc
   LIBS eogs_train nlohmann_json::nlohmann_json GDAL::GDAL)

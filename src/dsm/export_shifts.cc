@@ -36,9 +36,12 @@ void ConfigureExportShifts(const train::TrainedRun& run,
     }
     return;
   }
-  // The observations exactly as training saw them (same mode, scaling and PAN formula).
+  // The observations as training saw them (same mode, scaling and PAN formula), at the full
+  // resolution of the exported renders.
+  train::TrainOptions observation_options = run.options;
+  observation_options.image_downsample = 1;
   auto scene = std::make_shared<const train::TrainingScene>(
-      train::LoadTrainingScene(RunManifest(run, "dsm"), run.options));
+      train::LoadTrainingScene(RunManifest(run, "dsm"), observation_options));
   flow::ShiftOptions options;
   if (run.options.flow_estimator != "none") {
     options.estimator = *flow::ShiftEstimatorFromName(run.options.flow_estimator);

@@ -36,6 +36,7 @@ const std::vector<Field>& Fields() {
       {"pan_from_rgb", &TrainOptions::pan_from_rgb},
       {"stretch_low_percentile", &TrainOptions::stretch_low_percentile},
       {"stretch_high_percentile", &TrainOptions::stretch_high_percentile},
+      {"image_downsample", &TrainOptions::image_downsample},
       {"target_density_per_m3", &TrainOptions::target_density_per_m3},
       {"init_box_margin", &TrainOptions::init_box_margin},
       {"init_colour", &TrainOptions::init_colour},
@@ -180,6 +181,12 @@ void TrainOptions::Check(const std::string& source) const {
           "stretch_high_percentile",
           "in (50, 100]",
           stretch_high_percentile,
+          s);
+  Require(image_downsample >= 1, "image_downsample", ">= 1", image_downsample, s);
+  Require(image_downsample == 1 || flow_estimator == "none",
+          "image_downsample",
+          "1 when train.flow_estimator is not \"none\" (flow shifts are full-resolution pixels)",
+          image_downsample,
           s);
   Require(target_density_per_m3 > 0 && std::isfinite(target_density_per_m3),
           "target_density_per_m3",

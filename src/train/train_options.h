@@ -29,6 +29,11 @@ struct TrainOptions {
   std::string pan_from_rgb = "wv3_mix";   // 3-band input in PAN modes: "wv3_mix" or "mean"
   double stretch_low_percentile = 0.5;    // 11/16-bit inputs: DN at this percentile -> 0, [0, 50)
   double stretch_high_percentile = 99.5;  // ... and at this one -> 1, (50, 100]
+  // Train on the images reduced k times per axis (k×k block means; our addition, 1 = the
+  // reference's full resolution). The cameras keep their normalised coordinates, so the model
+  // and every export stay at full resolution; only the training rasters shrink (about k² fewer
+  // pixels per render). Not combinable with the optical flow yet (its shifts are in pixels).
+  int image_downsample = 1;  // >= 1
 
   // ---- initialisation (METHOD §2.2) ----
   double target_density_per_m3 = 0.13;  // Gaussians per m³ drawn in [−1, 1]³ (N = ρ·8·s³), > 0

@@ -4,8 +4,34 @@
 #include "util/error.h"
 
 #include <cmath>
+#include <utility>
 
 namespace eogs::train {
+namespace {
+
+// The camera and image of the raster reduced k times per axis: cropped to whole k×k blocks
+// (dropping fewer than k trailing columns and rows) and each block averaged. Averaging keeps the
+// normalised coordinates of the kept window, so the camera is the window's (CropRaster) with
+// its raster size divided by k.
+void Downsample(int k, camera::AffineCamera* camera, util::ImageF* image) {
+  const int w = image->width() / k, h = image->height() / k;
+  *camera = camera::CropRaster(*camera, 0, 0, w * k, h * k);
+  camera->width = w;
+  camera->height = h;
+  util::ImageF out(image->channels(), h, w);
+  const float inv = 1.0f / static_cast<float>(k * k);
+  for (int c = 0; c < image->channels(); ++c)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float sum = 0;
+        for (int dy = 0; dy < k; ++dy)
+          for (int dx = 0; dx < k; ++dx) sum += image->at(c, y * k + dy, x * k + dx);
+        out.at(c, y, x) = sum * inv;
+      }
+  *image = std::move(out);
+}
+
+}  // namespace
 
 void MakeSunRender(const camera::AffineCamera& view,
                    const Eigen::Vector3d& sun_direction_world,
@@ -41,6 +67,7 @@ TrainingScene LoadTrainingScene(const io::SceneManifest& manifest, const TrainOp
   scene.epsg = manifest.frame.epsg;
   std::vector<util::ImageF> dn;
   std::vector<std::string> names;
+  std::vector<Eigen::Vector3d> sun_directions;
   int bit_depth = 8;
   for (const io::ManifestView& mv : manifest.views) {
     if (mv.split != "train") continue;
@@ -54,7 +81,7 @@ TrainingScene LoadTrainingScene(const io::SceneManifest& manifest, const TrainOp
     TrainingView view;
     view.name = mv.name;
     view.camera = mv.camera;
-    MakeSunRender(mv.camera, mv.sun_direction_world, options, &view.sun_camera, &view.shadow);
+    sun_directions.push_back(mv.sun_direction_world);
     scene.views.push_back(std::move(view));
     dn.push_back(std::move(pixels.dn));
     names.push_back(mv.name);
@@ -63,7 +90,13 @@ TrainingScene LoadTrainingScene(const io::SceneManifest& manifest, const TrainOp
     throw InputError("train: the scene manifest has no view with split \"train\"");
   std::vector<util::ImageF> targets =
       MakeTrainingTargets(dn, names, bit_depth, options, &scene.scaling);
-  for (std::size_t v = 0; v < targets.size(); ++v) scene.views[v].target = std::move(targets[v]);
+  for (std::size_t v = 0; v < targets.size(); ++v) {
+    TrainingView& view = scene.views[v];
+    view.target = std::move(targets[v]);
+    if (options.image_downsample > 1)
+      Downsample(options.image_downsample, &view.camera, &view.target);
+    MakeSunRender(view.camera, sun_directions[v], options, &view.sun_camera, &view.shadow);
+  }
   return scene;
 }
 

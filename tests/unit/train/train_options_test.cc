@@ -117,6 +117,14 @@ TEST(TrainOptions, BooleanAndFlowOptionsParseAndCheck) {
   o.opacity_reset_value = 1.0;
   EXPECT_THROW(o.Check(), ConfigError);
   o = TrainOptions{};
+  ApplyTrainOverride("train.image_downsample=2", &o);
+  EXPECT_NO_THROW(o.Check());
+  o.flow_estimator = "dis";  // flow shifts are full-resolution pixels
+  EXPECT_THROW(o.Check(), ConfigError);
+  o.image_downsample = 0;
+  o.flow_estimator = "none";
+  EXPECT_THROW(o.Check(), ConfigError);
+  o = TrainOptions{};
   ApplyTrainOverride("train.flow_dis_refinement_iterations=0", &o);
   EXPECT_EQ(o.flow_dis_refinement_iterations, 0);
   EXPECT_NO_THROW(o.Check());

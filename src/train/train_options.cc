@@ -183,11 +183,6 @@ void TrainOptions::Check(const std::string& source) const {
           stretch_high_percentile,
           s);
   Require(image_downsample >= 1, "image_downsample", ">= 1", image_downsample, s);
-  Require(image_downsample == 1 || flow_estimator == "none",
-          "image_downsample",
-          "1 when train.flow_estimator is not \"none\" (flow shifts are full-resolution pixels)",
-          image_downsample,
-          s);
   Require(target_density_per_m3 > 0 && std::isfinite(target_density_per_m3),
           "target_density_per_m3",
           "> 0",

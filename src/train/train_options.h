@@ -32,7 +32,8 @@ struct TrainOptions {
   // Train on the images reduced k times per axis (k×k block means; our addition, 1 = the
   // reference's full resolution). The cameras keep their normalised coordinates, so the model
   // and every export stay at full resolution; only the training rasters shrink (about k² fewer
-  // pixels per render). Not combinable with the optical flow yet (its shifts are in pixels).
+  // pixels per render). The optical flow then works on the reduced rasters; its gate, logs and
+  // the shifts in cameras.json stay in full-resolution pixels.
   int image_downsample = 1;  // >= 1
 
   // ---- initialisation (METHOD §2.2) ----

@@ -192,8 +192,9 @@ void WriteTrainedRun(const TrainingScene& scene,
     Json j = AppearanceJson(state.appearances[v]);
     j["name"] = scene.views[v].name;
     const ViewFlowShift& f = state.flow_shifts[v];
-    if (f.iteration > 0) {
-      j["flow_shift_px"] = {f.dx_px, f.dy_px};
+    if (f.iteration > 0) {  // training pixels -> the manifest camera's pixels
+      const double k = options.image_downsample;
+      j["flow_shift_px"] = {k * f.dx_px, k * f.dy_px};
       j["flow_shift_accepted"] = f.accepted;
       j["flow_shift_iteration"] = f.iteration;
     }

@@ -178,7 +178,8 @@ flow::ShiftOptions FlowOptions(const TrainOptions& o) {
   f.dis_preset = *flow::DisPresetFromName(o.flow_dis_preset);
   f.dis_refinement_iterations = o.flow_dis_refinement_iterations;
   f.reduction = *flow::ShiftReductionFromName(o.flow_reduction);
-  f.max_shift_px = o.flow_max_shift_px;
+  // The estimates are in training pixels, the gate in full-resolution pixels.
+  f.max_shift_px = o.flow_max_shift_px / o.image_downsample;
   return f;
 }
 
@@ -656,10 +657,11 @@ TrainReport RunIterations(const TrainingScene& scene,
               {"loss", LossJson(terms)},
               {"num_gaussians", state->model.size()},
               {"time_ms", t.AsMap()}};
-    if (flow_this_view) {
-      line["flow_shift_px"] = {shift.dx_px, shift.dy_px};
+    if (flow_this_view) {  // full-resolution pixels
+      const double k = options.image_downsample;
+      line["flow_shift_px"] = {k * shift.dx_px, k * shift.dy_px};
       if (options.flow_frame == "mean" || options.flow_frame == "scene")
-        line["flow_estimate_px"] = {estimate.dx_px, estimate.dy_px};
+        line["flow_estimate_px"] = {k * estimate.dx_px, k * estimate.dy_px};
       line["flow_accepted"] = shift.accepted;
     }
     if (options.learn_wv) line["camera_offset_uv"] = state->camera_offsets[v];

@@ -195,6 +195,37 @@ TEST(FlowTraining, ShiftsAreLoggedAndWrittenIntoCameras) {
   EXPECT_EQ(run.flow_shifts[0].dx_px, cameras["views"][0]["flow_shift_px"][0].get<double>());
 }
 
+// With train.image_downsample = k the flow runs on the reduced training rasters; the logs and
+// cameras.json give its shifts in the manifest camera's pixels, k times the training pixels.
+// The same synthetic scene trained with the option at 1 and at 2 (here it only changes the
+// units: the scene is built directly, not reduced) must write shifts that differ by 2×.
+TEST(FlowTraining, ShiftsOfReducedRastersAreWrittenInFullResolutionPixels) {
+  std::map<int, Json> cameras, log_line;
+  for (int k : {1, 2}) {
+    test::TempDir dir;
+    TrainOptions o = ShortOptions(30);
+    o.flow_estimator = "dis";
+    o.flow_start_iteration = 20;
+    o.image_downsample = k;
+    const TrainingScene scene = testing::SyntheticScene(o, 64);
+    TrainControl control;
+    control.run_dir = dir.path().string();
+    Train(scene, o, control);
+    cameras[k] = Json::parse(ReadBytes(dir / "cameras.json"));
+    log_line[k] = ReadLog(dir / "train_log.jsonl").back();
+  }
+  ASSERT_TRUE(log_line[1].contains("flow_shift_px"));
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_DOUBLE_EQ(log_line[2]["flow_shift_px"][a].get<double>(),
+                     2 * log_line[1]["flow_shift_px"][a].get<double>());
+    for (std::size_t v = 0; v < cameras[1]["views"].size(); ++v) {
+      const double full = cameras[1]["views"][v]["flow_shift_px"][a].get<double>();
+      EXPECT_NE(full, 0.0);
+      EXPECT_DOUBLE_EQ(cameras[2]["views"][v]["flow_shift_px"][a].get<double>(), 2 * full);
+    }
+  }
+}
+
 // 40 iterations on the 3-view synthetic scene with DIS flow from iteration 20 and the given
 // flow_frame, written to `dir`; returns the scene.
 TrainingScene TrainWithFlowFrame(const std::string& frame, const std::filesystem::path& dir) {

@@ -119,10 +119,7 @@ TEST(TrainOptions, BooleanAndFlowOptionsParseAndCheck) {
   o = TrainOptions{};
   ApplyTrainOverride("train.image_downsample=2", &o);
   EXPECT_NO_THROW(o.Check());
-  o.flow_estimator = "dis";  // flow shifts are full-resolution pixels
-  EXPECT_THROW(o.Check(), ConfigError);
   o.image_downsample = 0;
-  o.flow_estimator = "none";
   EXPECT_THROW(o.Check(), ConfigError);
   o = TrainOptions{};
   ApplyTrainOverride("train.flow_dis_refinement_iterations=0", &o);

@@ -60,8 +60,10 @@ struct TrainOptions {
   // prune_translucent_below. Against the "fog" of translucent Gaussians (opacity ~0.01, the
   // initial value) that the per-view colour correction absorbs and that pulls the
   // non-normalised altitude render up: on JAX_068 (EOGS preset, rgb, 5000 iterations, with
-  // shadows from 500) nadir MAE 1.41 m at 0.1, 1.75 m at 0.03, 5.41 m without either change.
-  double prune_translucent_below = 0.1;  // opacity, [0, 1); 0 = off (the reference)
+  // shadows from 500, seed 1337) nadir MAE 1.27 m at 0.2, 1.31 at 0.3, 1.41 at 0.1, 1.75 at
+  // 0.03, 5.41 without either change; seeds 2 and 3: 1.30 and 1.30 at 0.2, 1.33 and 1.31 at
+  // 0.1. The eogspp preset keeps the 0.1 it was measured with.
+  double prune_translucent_below = 0.2;  // opacity, [0, 1); 0 = off (the reference)
   int prune_translucent_after = 300;     // iterations, >= 0
   int prune_translucent_after_reset = 300;  // iterations after a reset, >= 0
 
@@ -162,7 +164,8 @@ std::vector<std::string> PresetNames();
 
 // The options of a preset: "eogs" = TrainOptions{}; "eogspp" = EOGS++ (METHOD §5.2 `eogsplus`):
 // 40 000 iterations at most, mode 3pan, opacity reset every 3000 iterations, early stopping
-// with patience 600 checks, DIS flow pointing correction. Throws ConfigError for another name.
+// with patience 600 checks, DIS flow pointing correction in the scene frame, translucency
+// pruning at 0.1. Throws ConfigError for another name.
 TrainOptions PresetOptions(const std::string& name);
 
 // Options from a config JSON {"schema_version": "1.0", "train": {...}} applied over `base`.

@@ -77,6 +77,12 @@ TrainingScene LoadTrainingScene(const io::SceneManifest& manifest, const TrainOp
           "train: image '" + mv.image_path + "' is " + std::to_string(pixels.dn.width()) + "x" +
           std::to_string(pixels.dn.height()) + " but the manifest's camera of view '" + mv.name +
           "' is " + std::to_string(mv.camera.width) + "x" + std::to_string(mv.camera.height));
+    if (pixels.dn.width() < options.image_downsample ||
+        pixels.dn.height() < options.image_downsample)
+      throw InputError(
+          "train: image '" + mv.image_path + "' (" + std::to_string(pixels.dn.width()) + "x" +
+          std::to_string(pixels.dn.height()) + ") is smaller than train.image_downsample (" +
+          std::to_string(options.image_downsample) + ") in a dimension");
     bit_depth = std::max(bit_depth, pixels.bit_depth.bits);
     TrainingView view;
     view.name = mv.name;

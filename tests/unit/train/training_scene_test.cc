@@ -8,6 +8,7 @@
 
 #include "camera/pixel_convention.h"
 #include "io/scene_manifest.h"
+#include "util/error.h"
 
 #include <gdal.h>
 #include <gtest/gtest.h>
@@ -66,6 +67,23 @@ TEST(TrainingScene, DownsampledViewsAreBlockMeansSeenThroughTheSameGround) {
     EXPECT_NEAR(
         3 * r.shadow.q_v * 0.5 * r.camera.height, f.shadow.q_v * 0.5 * f.camera.height, 1e-9);
     EXPECT_NE(f.shadow.q_u, 0.0);
+  }
+}
+
+TEST(TrainingScene, DownsamplingBelowOnePixelIsABadInput) {
+  EOGS_REQUIRE_JAX068();
+  GDALAllRegister();
+  test::TempDir dir;
+  testing::MakeCroppedJaxManifest(test::Jax068Dir(), dir / "scene", 16, 1);
+  TrainOptions o;
+  o.image_downsample = 17;
+  try {
+    LoadTrainingScene(io::ReadSceneManifest((dir / "scene/scene.json").string()), o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("smaller than train.image_downsample (17)"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -157,6 +157,15 @@ int OpenCvPreset(DisPreset preset) {
   }
 }
 
+// Every step-th pixel of every step-th row of a [h, w] plane.
+std::vector<float> Subsample(const std::vector<float>& plane, int h, int w, int step) {
+  std::vector<float> out;
+  out.reserve(static_cast<std::size_t>((h + step - 1) / step) * ((w + step - 1) / step));
+  for (int y = 0; y < h; y += step)
+    for (int x = 0; x < w; x += step) out.push_back(plane[static_cast<std::size_t>(y) * w + x]);
+  return out;
+}
+
 ImageShift EstimateByDis(const std::vector<float>& obs,
                          const std::vector<float>& ren,
                          int h,
@@ -164,7 +173,9 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
                          const ShiftOptions& options,
                          const util::ImageF* weights) {
   ImageShift shift;
-  const auto [low, high] = JointQuantiles(obs, ren, 0.005, 0.995);
+  // The 8-bit stretch needs only approximate percentiles: those of a quarter of the pixels.
+  const auto [low, high] =
+      JointQuantiles(Subsample(obs, h, w, 2), Subsample(ren, h, w, 2), 0.005, 0.995);
   if (!(high > low)) return shift;  // constant images: no texture, no shift
   const cv::Mat obs8 = ToEightBit(obs, h, w, low, high);
   const cv::Mat ren8 = ToEightBit(ren, h, w, low, high);
@@ -173,14 +184,19 @@ ImageShift EstimateByDis(const std::vector<float>& obs,
     dis->setVariationalRefinementIterations(options.dis_refinement_iterations);
   cv::Mat flow;  // CV_32FC2: obs(p) ≈ ren(p + flow(p))
   dis->calc(obs8, ren8, flow);
+  // DIS estimates the field on its finest pyramid level (scale s: 1 for medium, 2 for fast and
+  // ultrafast) and returns it upsampled 2^s times, so every 2^s-th pixel per axis carries the
+  // estimate; the reduction reads only those.
+  const int step = 1 << std::max(0, dis->getFinestScale());
+  const std::size_t capacity = static_cast<std::size_t>(h / step + 1) * (w / step + 1);
   std::vector<float> fx, fy, wts;  // the flow of the usable pixels and their weights
-  fx.reserve(static_cast<std::size_t>(h) * w);
-  fy.reserve(static_cast<std::size_t>(h) * w);
-  if (weights) wts.reserve(static_cast<std::size_t>(h) * w);
+  fx.reserve(capacity);
+  fy.reserve(capacity);
+  if (weights) wts.reserve(capacity);
   const int b = options.border_px;
-  for (int y = b; y < h - b; ++y) {
+  for (int y = b; y < h - b; y += step) {
     const auto* row = flow.ptr<cv::Vec2f>(y);
-    for (int x = b; x < w - b; ++x) {
+    for (int x = b; x < w - b; x += step) {
       const float wt = weights ? weights->at(0, y, x) : 1.0f;
       if (!(wt > 0) || !std::isfinite(row[x][0]) || !std::isfinite(row[x][1])) continue;
       fx.push_back(row[x][0]);

@@ -57,12 +57,16 @@ struct ImageShift {
   double magnitude_px = 0;  // (|dx| + |dy|)/2
   double spread_px = 0;     // DIS: median |flow − Δ̄| (L1 over the axes); phase correlation: 0
   double response = 0;      // phase correlation: peak response in [0, 1]; DIS: 1
-  std::int64_t num_pixels = 0;  // pixels that entered the reduction
+  // Pixels that entered the reduction. DIS: every 2^s-th pixel per axis inside the border, s
+  // the preset's finest pyramid level (1 for medium, 2 for fast and ultrafast), where DIS
+  // estimates the field before upsampling it.
+  std::int64_t num_pixels = 0;
 };
 
 // Estimates the global shift. `observation` and `render` are [C, H, W] with the same shape
 // (C = 1 or 3; three channels are averaged to one), values nominally in [0, 1]; both are
-// stretched to 8 bits with one common linear map (their joint 0.5–99.5 % range) for DIS.
+// stretched to 8 bits with one common linear map (their joint 0.5–99.5 % range, taken
+// from every second pixel per axis) for DIS.
 // `weights`, when given, is [1, H, W] >= 0 (0 = masked out, e.g. the render's opacity or a
 // validity mask); DIS then reduces with weighted statistics; phase correlation ignores it.
 // Throws InternalError for mismatched shapes (a programming error); a result with

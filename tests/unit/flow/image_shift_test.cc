@@ -104,7 +104,9 @@ TEST(ImageShift, DisRecoversASubPixelShiftOfARealImage) {
     EXPECT_NEAR(s.dx_px, dx, 0.1);
     EXPECT_NEAR(s.dy_px, dy, 0.1);
     EXPECT_NEAR(s.magnitude_px, 0.5 * (std::abs(dx) + std::abs(dy)), 0.1);
-    EXPECT_GT(s.num_pixels, 250 * 250);
+    // DIS medium estimates at half resolution: every second pixel per axis of the 304 × 304
+    // inside the 8 px border enters the reduction.
+    EXPECT_EQ(s.num_pixels, 152 * 152);
     // The mean reduction agrees on a pure translation.
     ShiftOptions mean;
     mean.reduction = ShiftReduction::kMean;

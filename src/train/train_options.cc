@@ -262,7 +262,7 @@ void TrainOptions::Check(const std::string& source) const {
           opacity_reset_value,
           s);
   Require(early_stop_patience >= 0, "early_stop_patience", ">= 0", early_stop_patience, s);
-  Require(early_stop_check_every >= 1, "early_stop_check_every", ">= 1", early_stop_check_every, s);
+  Require(early_stop_check_every >= 0, "early_stop_check_every", ">= 0", early_stop_check_every, s);
   Require(flow_estimator == "none" || flow::ShiftEstimatorFromName(flow_estimator).has_value(),
           "flow_estimator",
           "one of none, dis, phase_correlate",

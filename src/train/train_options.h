@@ -114,7 +114,12 @@ struct TrainOptions {
   // a strict improvement (the final, not the best, parameters are kept). 0 = off (EOGS); 600
   // checks (6000 iterations) in EOGS++.
   int early_stop_patience = 0;
-  int early_stop_check_every = 10;  // >= 1
+  // >= 0. 0 (our addition; off by default): a check at the end of every epoch of the training
+  // views, so that each check averages every view's loss once. The views' losses differ by up
+  // to a half on JAX_068, and a 10-iteration window holds some views twice and others not at
+  // all: with seed 1337 the window 2731–2740 (view 003, the easiest, twice; 018, the hardest,
+  // absent) stayed the best of every EOGS++ run, which therefore all stopped at 8740.
+  int early_stop_check_every = 10;
 
   // ---- optical-flow pointing correction (METHOD §6, estimator of the deviation table) ----
   std::string flow_estimator = "none";     // "none" (EOGS), "dis" (EOGS++), "phase_correlate"

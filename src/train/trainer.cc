@@ -226,13 +226,18 @@ Eigen::Vector3d SceneTranslationOfFlowEstimates(const std::vector<ViewFlowShift>
   return j.completeOrthogonalDecomposition().solve(e);
 }
 
-std::string StopReason(const TrainOptions& o, const TrainReport& r) {
+std::string StopReason(const TrainOptions& o, const TrainReport& r, int num_views) {
   std::ostringstream out;
   if (r.early_stopped) {
-    out << "early stopping: the mean photometric loss of " << o.early_stop_check_every
-        << " iterations did not improve on its best (" << r.best_check_photometric
-        << " at iteration " << r.best_check_iteration << ") for " << o.early_stop_patience
-        << " checks (" << o.early_stop_patience * o.early_stop_check_every << " iterations)";
+    const int window = o.early_stop_check_every > 0 ? o.early_stop_check_every : num_views;
+    out << "early stopping: the mean photometric loss of ";
+    if (o.early_stop_check_every > 0)
+      out << window << " iterations";
+    else
+      out << "an epoch (" << window << " views)";
+    out << " did not improve on its best (" << r.best_check_photometric << " at iteration "
+        << r.best_check_iteration << ") for " << o.early_stop_patience << " checks ("
+        << o.early_stop_patience * window << " iterations)";
   } else {
     out << "reached train.iterations (" << o.iterations << ")";
   }
@@ -549,7 +554,11 @@ TrainReport RunIterations(const TrainingScene& scene,
     bool stop = false;
     if (early_stopping_on) {
       early_stopping.Add(terms.photometric);
-      if (it % options.early_stop_check_every == 0) stop = early_stopping.Check(it);
+      // check_every 0: at the end of an epoch, when the last view of the stack was drawn.
+      const bool check = options.early_stop_check_every > 0
+                             ? it % options.early_stop_check_every == 0
+                             : state->view_stack.empty();
+      if (check) stop = early_stopping.Check(it);
       state->early_stopping = early_stopping.state();
     }
     const bool last = stop || it == options.iterations;
@@ -695,7 +704,7 @@ TrainReport RunIterations(const TrainingScene& scene,
     report.best_check_iteration = state->early_stopping.best_iteration;
     report.best_check_photometric = state->early_stopping.best;
   }
-  report.stop_reason = StopReason(options, report);
+  report.stop_reason = StopReason(options, report, static_cast<int>(scene.views.size()));
   return report;
 }
 

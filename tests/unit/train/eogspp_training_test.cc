@@ -21,6 +21,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace eogs::train {
@@ -154,6 +155,46 @@ TEST(EarlyStoppingTraining, StopsWithTinyPatienceAndReportsWhy) {
   EXPECT_THAT(report["stop"]["reason"].get<std::string>(), HasSubstr("early stopping"));
   // The final (not the best) parameters are written.
   EXPECT_TRUE(std::filesystem::exists(dir / "model.ply"));
+}
+
+// early_stop_check_every = 0: a check at the end of every epoch, whose window holds each
+// training view exactly once; replayed on the log as above.
+TEST(EarlyStoppingTraining, EpochChecksAverageEveryViewOnce) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(400);
+  o.early_stop_patience = 2;
+  o.early_stop_check_every = 0;
+  const TrainingScene scene = testing::SyntheticScene(o);
+  const int n = static_cast<int>(scene.views.size());
+  ASSERT_GE(n, 2);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  const TrainReport r = Train(scene, o, control);
+  ASSERT_TRUE(r.early_stopped);
+  EXPECT_EQ(r.iterations % n, 0);
+  const std::vector<Json> log = ReadLog(dir / "train_log.jsonl");
+  ASSERT_EQ(static_cast<int>(log.size()), r.iterations);
+  double best = std::numeric_limits<double>::infinity();
+  int counter = 0, expected_stop = 0, best_it = 0;
+  for (int it = n; it <= r.iterations && !expected_stop; it += n) {
+    std::set<std::string> views;
+    double sum = 0;
+    for (int k = it - n; k < it; ++k) {
+      views.insert(log[k]["view"].get<std::string>());
+      sum += log[k]["loss"]["photometric"].get<double>();
+    }
+    EXPECT_EQ(static_cast<int>(views.size()), n) << "the window ending at " << it;
+    if (sum / n < best) {
+      best = sum / n;
+      best_it = it;
+      counter = 0;
+    } else if (++counter == 2) {
+      expected_stop = it;
+    }
+  }
+  EXPECT_EQ(r.iterations, expected_stop);
+  EXPECT_EQ(r.best_check_iteration, best_it);
+  EXPECT_THAT(r.stop_reason, HasSubstr("an epoch (" + std::to_string(n) + " views)"));
 }
 
 TEST(EarlyStoppingTraining, ReportSaysWhenTheIterationsRanOut) {

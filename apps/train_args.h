@@ -22,8 +22,8 @@ class TrainArgs {
     app.add_option("--preset",
                    preset_,
                    "Option preset: eogs (EOGS baseline, 5000 iterations) or eogspp (EOGS++: "
-                   "3pan, opacity reset, early stopping, flow correction, at most 40000 "
-                   "iterations)")
+                   "3pan (a PAN band repeated, 3 bands as they are), opacity reset, early "
+                   "stopping, flow correction, at most 40000 iterations)")
         ->check(CLI::IsMember(train::PresetNames()))
         ->capture_default_str();
     app.add_option(

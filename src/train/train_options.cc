@@ -167,9 +167,9 @@ void TrainOptions::Check(const std::string& source) const {
           "one of rgb, 3pan, pan1",
           "'" + mode + "'",
           s);
-  Require(pan_from_rgb == "wv3_mix" || pan_from_rgb == "mean",
+  Require(pan_from_rgb == "wv3_mix" || pan_from_rgb == "mean" || pan_from_rgb == "bands",
           "pan_from_rgb",
-          "one of wv3_mix, mean",
+          "one of wv3_mix, mean, bands",
           "'" + pan_from_rgb + "'",
           s);
   Require(stretch_low_percentile >= 0 && stretch_low_percentile < 50,
@@ -307,6 +307,9 @@ TrainOptions PresetOptions(const std::string& name) {
     throw ConfigError("--preset: unknown preset '" + name + "'; expected one of eogs, eogspp");
   o.iterations = 40000;
   o.mode = "3pan";
+  // A PAN input is repeated into the 3 channels; a 3-band input trains on its bands as they are
+  // (DESIGN §2): on JAX_068's pansharpened RGB the PAN-equivalent loses to them (README).
+  o.pan_from_rgb = "bands";
   o.opacity_reset_interval = 3000;
   o.early_stop_patience = 600;
   o.early_stop_check_every = 10;

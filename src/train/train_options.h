@@ -26,7 +26,9 @@ struct TrainOptions {
 
   // ---- images (METHOD §1.8) ----
   std::string mode = "rgb";  // "rgb" (d = 3), "3pan" (PAN in 3 channels), "pan1" (d = 1)
-  std::string pan_from_rgb = "wv3_mix";   // 3-band input in PAN modes: "wv3_mix" or "mean"
+  // 3-band input in PAN modes: a PAN-equivalent, "wv3_mix" or "mean" (training_targets.h), or
+  // "bands": 3pan trains on the 3 bands as they are (as rgb would; pan1 refuses a 3-band input).
+  std::string pan_from_rgb = "wv3_mix";
   double stretch_low_percentile = 0.5;    // 11/16-bit inputs: DN at this percentile -> 0, [0, 50)
   double stretch_high_percentile = 99.5;  // ... and at this one -> 1, (50, 100]
   // Train on the images reduced k times per axis (k×k block means; our addition, 1 = the

@@ -33,6 +33,10 @@ std::vector<util::ImageF> MakeTrainingTargets(const std::vector<util::ImageF>& d
       throw InputError("train: view '" + view_names[v] + "' has " + std::to_string(bands) +
                        " bands; mode '" + options.mode + "' needs " + (pan_mode ? "1 or 3" : "3") +
                        " (train.mode=" + options.mode + ")");
+    if (options.mode == "pan1" && bands == 3 && options.pan_from_rgb == "bands")
+      throw InputError("train: view '" + view_names[v] +
+                       "' has 3 bands; mode 'pan1' needs one channel, and "
+                       "train.pan_from_rgb=bands keeps the three: use wv3_mix or mean");
   }
   TargetScaling s;
   s.bit_depth = bit_depth;
@@ -60,7 +64,10 @@ std::vector<util::ImageF> MakeTrainingTargets(const std::vector<util::ImageF>& d
     const std::size_t plane = img.plane_size();
     const int out_channels = options.mode == "pan1" ? 1 : 3;
     util::ImageF target(out_channels, h, w);
-    if (!pan_mode) {
+    const bool bands_as_they_are =
+        !pan_mode || (img.channels() == 3 && options.pan_from_rgb == "bands");
+    if (bands_as_they_are) {
+      if (pan_mode) s.pan_formula = "bands";
       for (int c = 0; c < 3; ++c)
         for (std::size_t i = 0; i < plane; ++i)
           target.plane(c)[i] = clamp01(scaled(img.plane(c)[i]));

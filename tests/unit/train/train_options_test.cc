@@ -76,6 +76,7 @@ TEST(TrainOptions, PresetsAreTheEogsDefaultsAndEogspp) {
   const TrainOptions pp = PresetOptions("eogspp");
   EXPECT_EQ(pp.iterations, 40000);
   EXPECT_EQ(pp.mode, "3pan");
+  EXPECT_EQ(pp.pan_from_rgb, "bands");
   EXPECT_EQ(pp.opacity_reset_interval, 3000);
   EXPECT_DOUBLE_EQ(pp.opacity_reset_value, 0.01);
   EXPECT_EQ(pp.early_stop_patience * pp.early_stop_check_every, 6000);

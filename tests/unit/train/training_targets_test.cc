@@ -46,6 +46,35 @@ TEST(MakeTrainingTargets, ThreePanRepeatsTheWv3Mix) {
   EXPECT_NEAR(p[0].at(0, 1, 1), 1.0f / 3, 1e-6);
 }
 
+// pan_from_rgb = bands: a 3-band input keeps its bands in 3pan (the same targets as rgb), a
+// PAN input is still repeated, and pan1 refuses a 3-band input.
+TEST(MakeTrainingTargets, ThreePanWithBandsKeepsTheBandsAndRepeatsAPan) {
+  TrainOptions o;
+  o.mode = "3pan";
+  o.pan_from_rgb = "bands";
+  TargetScaling s;
+  const auto t = MakeTrainingTargets({Rgb(255, 51, 0)}, {"v"}, 8, o, &s);
+  ASSERT_EQ(t[0].channels(), 3);
+  EXPECT_FLOAT_EQ(t[0].at(0, 0, 0), 1.0f);
+  EXPECT_FLOAT_EQ(t[0].at(1, 1, 1), 0.2f);
+  EXPECT_FLOAT_EQ(t[0].at(2, 0, 1), 0.0f);
+  EXPECT_EQ(s.pan_formula, "bands");
+  util::ImageF pan(1, 1, 2);
+  pan.data() = {102, 204};
+  const auto p = MakeTrainingTargets({pan}, {"p"}, 8, o, &s);
+  ASSERT_EQ(p[0].channels(), 3);
+  for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(p[0].at(c, 0, 1), 0.8f);
+  EXPECT_EQ(s.pan_formula, "");
+  o.mode = "pan1";
+  try {
+    MakeTrainingTargets({Rgb(1, 2, 3)}, {"rgb_view"}, 8, o, &s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'rgb_view' has 3 bands"));
+    EXPECT_THAT(e.what(), HasSubstr("train.pan_from_rgb=bands"));
+  }
+}
+
 TEST(MakeTrainingTargets, SixteenBitPercentileStretchSharedByViews) {
   TrainOptions o;
   o.mode = "pan1";

@@ -315,7 +315,8 @@ TrainOptions PresetOptions(const std::string& name) {
   o.early_stop_check_every = 10;
   o.flow_estimator = "dis";
   o.flow_frame = "scene";
-  // Its measured value (README); 0.2, the EOGS default since, is not measured with the resets.
+  // With the resets 0.2, the EOGS default, scored worse (JAX_068, PAN-equivalent targets: nadir
+  // 1.86 against 1.73 m; README).
   o.prune_translucent_below = 0.1;
   return o;
 }

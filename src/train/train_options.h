@@ -64,9 +64,9 @@ struct TrainOptions {
   // non-normalised altitude render up: on JAX_068 (EOGS preset, rgb, 5000 iterations, with
   // shadows from 500, seed 1337) nadir MAE 1.27 m at 0.2, 1.31 at 0.3, 1.41 at 0.1, 1.75 at
   // 0.03, 5.41 without either change; seeds 2 and 3: 1.30 and 1.30 at 0.2, 1.33 and 1.31 at
-  // 0.1. The eogspp preset keeps the 0.1 it was measured with.
-  double prune_translucent_below = 0.2;  // opacity, [0, 1); 0 = off (the reference)
-  int prune_translucent_after = 300;     // iterations, >= 0
+  // 0.1. The eogspp preset keeps 0.1 (at 0.2 it scored worse with the resets).
+  double prune_translucent_below = 0.2;     // opacity, [0, 1); 0 = off (the reference)
+  int prune_translucent_after = 300;        // iterations, >= 0
   int prune_translucent_after_reset = 300;  // iterations after a reset, >= 0
 
   // ---- camera optimiser (METHOD §2.3–2.4), Adam over colour correction and γ ----
@@ -128,9 +128,9 @@ struct TrainOptions {
   std::string flow_dis_preset = "medium";  // "ultrafast", "fast", "medium"
   // DIS variational refinement iterations per scale, -1 = the preset's (flow::ShiftOptions).
   int flow_dis_refinement_iterations = -1;
-  std::string flow_reduction = "median";   // "median" or "mean" of the DIS flow field
-  double flow_max_shift_px = 5.0;          // applied when (|dx| + |dy|)/2 < this, > 0
-  int flow_start_iteration = 1500;         // active when iteration > this
+  std::string flow_reduction = "median";  // "median" or "mean" of the DIS flow field
+  double flow_max_shift_px = 5.0;         // applied when (|dx| + |dy|)/2 < this, > 0
+  int flow_start_iteration = 1500;        // active when iteration > this
   // What fixes the frame of the model against the flow-corrected views. With every view warped
   // by its own estimate (the reference) the model and all shifts are free to move together, and
   // any bias of the estimator makes them drift: on JAX_068's raw RPCs all 8 views' shifts ramped

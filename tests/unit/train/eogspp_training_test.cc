@@ -115,6 +115,31 @@ TEST(OpacityReset, CapsOpacityAndZeroesItsMomentsAfterTheStep) {
     EXPECT_EQ(reset_logits[i], std::min(logits[i], cap)) << i;
 }
 
+// METHOD §5.5 replayed on the logged photometric losses with checks every `window` iterations:
+// the first check at which `patience` checks in a row brought no strictly lower window mean
+// (0 if none up to the log's end), and the check that set the best.
+struct ReplayedStop {
+  int stop_iteration = 0, best_iteration = 0;
+};
+
+ReplayedStop ReplayEarlyStopping(const std::vector<Json>& log, int window, int patience) {
+  ReplayedStop r;
+  double best = std::numeric_limits<double>::infinity();
+  int counter = 0;
+  for (int it = window; it <= static_cast<int>(log.size()) && !r.stop_iteration; it += window) {
+    double sum = 0;
+    for (int k = it - window; k < it; ++k) sum += log[k]["loss"]["photometric"].get<double>();
+    if (sum / window < best) {
+      best = sum / window;
+      r.best_iteration = it;
+      counter = 0;
+    } else if (++counter == patience) {
+      r.stop_iteration = it;
+    }
+  }
+  return r;
+}
+
 TEST(EarlyStoppingTraining, StopsWithTinyPatienceAndReportsWhy) {
   test::TempDir dir;
   TrainOptions o = ShortOptions(400);
@@ -127,25 +152,13 @@ TEST(EarlyStoppingTraining, StopsWithTinyPatienceAndReportsWhy) {
   ASSERT_TRUE(r.early_stopped);
   EXPECT_LT(r.iterations, 400);
   EXPECT_EQ(r.iterations % 2, 0);
-  // Replay METHOD §5.5 on the logged photometric losses: the stop iteration is the first check
-  // at which 3 checks in a row brought no strictly lower 2-iteration mean.
+  // The stop iteration is the first check at which 3 checks in a row brought no strictly lower
+  // 2-iteration mean.
   const std::vector<Json> log = ReadLog(dir / "train_log.jsonl");
   ASSERT_EQ(static_cast<int>(log.size()), r.iterations);
-  double best = std::numeric_limits<double>::infinity();
-  int counter = 0, expected_stop = 0, best_it = 0;
-  for (int it = 2; it <= r.iterations && !expected_stop; it += 2) {
-    const double mean = (log[it - 2]["loss"]["photometric"].get<double>() +
-                         log[it - 1]["loss"]["photometric"].get<double>()) /
-                        2;
-    if (mean < best) {
-      best = mean;
-      best_it = it;
-      counter = 0;
-    } else if (++counter == 3) {
-      expected_stop = it;
-    }
-  }
-  EXPECT_EQ(r.iterations, expected_stop);
+  const ReplayedStop expected = ReplayEarlyStopping(log, 2, 3);
+  const int best_it = expected.best_iteration;
+  EXPECT_EQ(r.iterations, expected.stop_iteration);
   EXPECT_EQ(r.best_check_iteration, best_it);
   const Json report = Json::parse(ReadBytes(dir / "train_report.json"));
   EXPECT_EQ(report["iterations"], r.iterations);
@@ -174,26 +187,14 @@ TEST(EarlyStoppingTraining, EpochChecksAverageEveryViewOnce) {
   EXPECT_EQ(r.iterations % n, 0);
   const std::vector<Json> log = ReadLog(dir / "train_log.jsonl");
   ASSERT_EQ(static_cast<int>(log.size()), r.iterations);
-  double best = std::numeric_limits<double>::infinity();
-  int counter = 0, expected_stop = 0, best_it = 0;
-  for (int it = n; it <= r.iterations && !expected_stop; it += n) {
+  for (int it = n; it <= r.iterations; it += n) {
     std::set<std::string> views;
-    double sum = 0;
-    for (int k = it - n; k < it; ++k) {
-      views.insert(log[k]["view"].get<std::string>());
-      sum += log[k]["loss"]["photometric"].get<double>();
-    }
+    for (int k = it - n; k < it; ++k) views.insert(log[k]["view"].get<std::string>());
     EXPECT_EQ(static_cast<int>(views.size()), n) << "the window ending at " << it;
-    if (sum / n < best) {
-      best = sum / n;
-      best_it = it;
-      counter = 0;
-    } else if (++counter == 2) {
-      expected_stop = it;
-    }
   }
-  EXPECT_EQ(r.iterations, expected_stop);
-  EXPECT_EQ(r.best_check_iteration, best_it);
+  const ReplayedStop expected = ReplayEarlyStopping(log, n, 2);
+  EXPECT_EQ(r.iterations, expected.stop_iteration);
+  EXPECT_EQ(r.best_check_iteration, expected.best_iteration);
   EXPECT_THAT(r.stop_reason, HasSubstr("an epoch (" + std::to_string(n) + " views)"));
 }
 

@@ -286,7 +286,8 @@ std::map<std::string, double> PhaseTimes::AsMap() const {
           {"perturbed_backward", perturbed_backward},
           {"losses", losses},
           {"flow", flow},
-          {"optimizer", optimizer}};
+          {"optimizer", optimizer},
+          {"iteration", iteration}};
 }
 
 TrainState InitialTrainState(const TrainingScene& scene, const TrainOptions& options) {
@@ -358,6 +359,7 @@ TrainReport RunIterations(const TrainingScene& scene,
   std::vector<std::optional<SsimTargetMoments<float>>> target_moments(scene.views.size());
 
   for (int it = state->iteration + 1; it <= options.iterations; ++it) {
+    const auto iteration_start = Clock::now();
     PhaseTimes t;
     LossTerms terms;
     const int v = PopView(state, num_views);
@@ -418,12 +420,6 @@ TrainReport RunIterations(const TrainingScene& scene,
         1, static_cast<int>(std::lround(options.consistency_render_scale * view_camera.width)));
     perturbed_camera.height = std::max(
         1, static_cast<int>(std::lround(options.consistency_render_scale * view_camera.height)));
-    splat::RenderOutput perturbed;
-    if (consistency) {
-      t0 = Clock::now();
-      perturbed = splat::RasterizeForward(model, perturbed_camera, settings, &perturbed_state);
-      t.perturbed_forward = MsSince(t0);
-    }
 
     // ---- losses and their gradients w.r.t. the renders ----
     t0 = Clock::now();
@@ -439,81 +435,32 @@ TrainReport RunIterations(const TrainingScene& scene,
     util::ImageF shaded;
     ApplyAppearance(appearance, main.features, shadows ? &shadow : nullptr, &shaded);
     util::ImageF dL_dshaded(shaded.channels(), h, w);
-    // Optical-flow pointing correction (METHOD §6.4–6.5): the photometric loss sees
-    // final(p + Δ̄); Δ̄ is a constant (no gradient), the image gets the warp's adjoint.
-    bool warped = false;
-    flow::ImageShift shift;
-    util::ImageF shifted;
+    double losses_ms = MsSince(t0);
+
+    // The flow estimate reads only the observation and `shaded`, and the view-consistency
+    // branch (perturbed render, its loss and its backward) does not depend on the shift, so the
+    // two run concurrently: DIS is only partly parallel and the branch fills the other core.
+    // Each branch's result is independent of the scheduling. The phases below are timed in
+    // their branches, so their sum exceeds the iteration's wall time ("iteration").
     const bool flow_this_view = flow_on && it > options.flow_start_iteration &&
                                 !(options.flow_frame == "first_view" && v == 0);
     flow::ImageShift estimate;
-    if (flow_this_view) {
+    double consistency_ms = 0, warp_ms = 0;
+    splat::CameraGrads main_camera_grads, sun_camera_grads, perturbed_camera_grads;
+    splat::GaussianGrads grads = splat::GaussianGrads::ZerosLike(model);
+    const auto estimate_flow = [&] {
+      if (!flow_this_view) return;
       const auto tf = Clock::now();
       estimate = flow::EstimateImageShift(view.target, shaded, flow_options);
-      shift = estimate;
-      ViewFlowShift& stored = state->flow_shifts[v];
-      stored.estimate_dx_px = estimate.dx_px;
-      stored.estimate_dy_px = estimate.dy_px;
-      stored.accepted = estimate.accepted;
-      stored.iteration = it;
-      if (options.flow_frame == "mean" && estimate.accepted) {
-        const Eigen::Vector2d mean = MeanAcceptedFlowEstimate(state->flow_shifts);
-        shift.dx_px -= mean.x();
-        shift.dy_px -= mean.y();
-      }
-      if (options.flow_frame == "scene" && estimate.accepted) {
-        const Eigen::Vector2d common =
-            PixelJacobian(view.camera) *
-            SceneTranslationOfFlowEstimates(state->flow_shifts, scene.views);
-        shift.dx_px -= common.x();
-        shift.dy_px -= common.y();
-      }
-      stored.dx_px = shift.dx_px;
-      stored.dy_px = shift.dy_px;
-      if (shift.accepted) {
-        shifted = flow::ApplyImageShift(shaded, shift.dx_px, shift.dy_px);
-        warped = true;
-      }
       t.flow += MsSince(tf);
-    }
-    util::ImageF dL_dshifted;
-    if (warped) dL_dshifted = util::ImageF(shaded.channels(), h, w);
-    if (!target_moments[v]) target_moments[v] = ComputeSsimTargetMoments(view.target, ssim);
-    const PhotometricLossValue photo = PhotometricLoss(warped ? shifted : shaded,
-                                                       view.target,
-                                                       options.lambda_dssim,
-                                                       ssim,
-                                                       options.weight_photometric,
-                                                       warped ? &dL_dshifted : &dL_dshaded,
-                                                       &*target_moments[v]);
-    if (warped) {
-      const auto tf = Clock::now();
-      flow::ApplyImageShiftBackward(dL_dshifted, shift.dx_px, shift.dy_px, &dL_dshaded);
-      t.flow += MsSince(tf);
-    }
-    terms.photometric = photo.total;
-    terms.l1 = photo.l1;
-    terms.ssim = photo.ssim;
-    if (shadows)
-      terms.shadow_entropy = ShadowEntropyLoss(shadow, options.weight_shadow_entropy, &dL_dshadow);
-    AppearanceGrads appearance_grads = AppearanceGrads::ZerosLike(appearance);
-    ApplyAppearanceBackward(appearance,
-                            main.features,
-                            shadows ? &shadow : nullptr,
-                            dL_dshaded,
-                            &main_grads.dL_dfeatures,
-                            shadows ? &dL_dshadow : nullptr,
-                            &appearance_grads);
-    if (shadows) {
-      sun_grads.dL_daltitude_m = util::ImageF(1, sun_render_camera.height, sun_render_camera.width);
-      ShadowFactorBackward(main.altitude_m,
-                           sun.altitude_m,
-                           shadow_mapping,
-                           dL_dshadow,
-                           &main_grads.dL_daltitude_m,
-                           &sun_grads.dL_daltitude_m);
-    }
-    if (consistency) {
+    };
+    const auto view_consistency = [&] {
+      if (!consistency) return;
+      auto tc = Clock::now();
+      const splat::RenderOutput perturbed =
+          splat::RasterizeForward(model, perturbed_camera, settings, &perturbed_state);
+      t.perturbed_forward = MsSince(tc);
+      tc = Clock::now();
       perturbed_grads.dL_dfeatures =
           util::ImageF(d, perturbed_camera.height, perturbed_camera.width);
       perturbed_grads.dL_daltitude_m =
@@ -538,8 +485,91 @@ TrainReport RunIterations(const TrainingScene& scene,
       terms.altitude_consistency_m = c.altitude_m;
       terms.colour_consistency = c.colour;
       terms.consistency_pixels = c.num_valid;
+      consistency_ms = MsSince(tc);
+      tc = Clock::now();
+      splat::RasterizeBackward(model,
+                               perturbed_camera,
+                               settings,
+                               perturbed_state,
+                               perturbed_grads,
+                               &grads,
+                               learn_wv ? &perturbed_camera_grads : nullptr);
+      t.perturbed_backward = MsSince(tc);
+    };
+    util::ParallelInvoke(estimate_flow, view_consistency);
+    losses_ms += consistency_ms;
+
+    t0 = Clock::now();
+    // Optical-flow pointing correction (METHOD §6.4–6.5): the photometric loss sees
+    // final(p + Δ̄); Δ̄ is a constant (no gradient), the image gets the warp's adjoint.
+    bool warped = false;
+    flow::ImageShift shift;
+    util::ImageF shifted;
+    if (flow_this_view) {
+      const auto tf = Clock::now();
+      shift = estimate;
+      ViewFlowShift& stored = state->flow_shifts[v];
+      stored.estimate_dx_px = estimate.dx_px;
+      stored.estimate_dy_px = estimate.dy_px;
+      stored.accepted = estimate.accepted;
+      stored.iteration = it;
+      if (options.flow_frame == "mean" && estimate.accepted) {
+        const Eigen::Vector2d mean = MeanAcceptedFlowEstimate(state->flow_shifts);
+        shift.dx_px -= mean.x();
+        shift.dy_px -= mean.y();
+      }
+      if (options.flow_frame == "scene" && estimate.accepted) {
+        const Eigen::Vector2d common =
+            PixelJacobian(view.camera) *
+            SceneTranslationOfFlowEstimates(state->flow_shifts, scene.views);
+        shift.dx_px -= common.x();
+        shift.dy_px -= common.y();
+      }
+      stored.dx_px = shift.dx_px;
+      stored.dy_px = shift.dy_px;
+      if (shift.accepted) {
+        shifted = flow::ApplyImageShift(shaded, shift.dx_px, shift.dy_px);
+        warped = true;
+      }
+      warp_ms += MsSince(tf);
     }
-    splat::GaussianGrads grads = splat::GaussianGrads::ZerosLike(model);
+    util::ImageF dL_dshifted;
+    if (warped) dL_dshifted = util::ImageF(shaded.channels(), h, w);
+    if (!target_moments[v]) target_moments[v] = ComputeSsimTargetMoments(view.target, ssim);
+    const PhotometricLossValue photo = PhotometricLoss(warped ? shifted : shaded,
+                                                       view.target,
+                                                       options.lambda_dssim,
+                                                       ssim,
+                                                       options.weight_photometric,
+                                                       warped ? &dL_dshifted : &dL_dshaded,
+                                                       &*target_moments[v]);
+    if (warped) {
+      const auto tf = Clock::now();
+      flow::ApplyImageShiftBackward(dL_dshifted, shift.dx_px, shift.dy_px, &dL_dshaded);
+      warp_ms += MsSince(tf);
+    }
+    terms.photometric = photo.total;
+    terms.l1 = photo.l1;
+    terms.ssim = photo.ssim;
+    if (shadows)
+      terms.shadow_entropy = ShadowEntropyLoss(shadow, options.weight_shadow_entropy, &dL_dshadow);
+    AppearanceGrads appearance_grads = AppearanceGrads::ZerosLike(appearance);
+    ApplyAppearanceBackward(appearance,
+                            main.features,
+                            shadows ? &shadow : nullptr,
+                            dL_dshaded,
+                            &main_grads.dL_dfeatures,
+                            shadows ? &dL_dshadow : nullptr,
+                            &appearance_grads);
+    if (shadows) {
+      sun_grads.dL_daltitude_m = util::ImageF(1, sun_render_camera.height, sun_render_camera.width);
+      ShadowFactorBackward(main.altitude_m,
+                           sun.altitude_m,
+                           shadow_mapping,
+                           dL_dshadow,
+                           &main_grads.dL_daltitude_m,
+                           &sun_grads.dL_daltitude_m);
+    }
     terms.opacity = OpacitySparsityLoss(model.opacity_logits,
                                         state->num_initial,
                                         options.weight_opacity,
@@ -549,7 +579,8 @@ TrainReport RunIterations(const TrainingScene& scene,
                   options.weight_shadow_entropy * terms.shadow_entropy +
                   options.weight_altitude_consistency * terms.altitude_consistency_m +
                   options.weight_colour_consistency * terms.colour_consistency;
-    t.losses = MsSince(t0) - t.flow;
+    t.losses = losses_ms + MsSince(t0) - warp_ms;
+    t.flow += warp_ms;
     CheckFinite(terms, it, options);
     bool stop = false;
     if (early_stopping_on) {
@@ -567,7 +598,6 @@ TrainReport RunIterations(const TrainingScene& scene,
     t0 = Clock::now();
     // learn-wv: dL/d(offset) = main + perturbed (b is shared) + sun / f (sun b = b / f; the
     // window's b is b·(full size / window size) + const, camera::CropRaster).
-    splat::CameraGrads main_camera_grads, sun_camera_grads, perturbed_camera_grads;
     splat::RasterizeBackward(model,
                              view_camera,
                              settings,
@@ -586,17 +616,6 @@ TrainReport RunIterations(const TrainingScene& scene,
                                &grads,
                                learn_wv ? &sun_camera_grads : nullptr);
       t.sun_backward = MsSince(t0);
-    }
-    if (consistency) {
-      t0 = Clock::now();
-      splat::RasterizeBackward(model,
-                               perturbed_camera,
-                               settings,
-                               perturbed_state,
-                               perturbed_grads,
-                               &grads,
-                               learn_wv ? &perturbed_camera_grads : nullptr);
-      t.perturbed_backward = MsSince(t0);
     }
 
     // ---- optimiser (no step on the last iteration) and pruning ----
@@ -641,6 +660,7 @@ TrainReport RunIterations(const TrainingScene& scene,
     if (!last && IsOpacityResetIteration(options, it))
       ResetOpacity(options.opacity_reset_value, state);
     t.optimizer = MsSince(t0);
+    t.iteration = MsSince(iteration_start);
     state->iteration = it;
 
     // ---- bookkeeping ----
@@ -653,6 +673,7 @@ TrainReport RunIterations(const TrainingScene& scene,
     report.phase_ms.losses += t.losses;
     report.phase_ms.flow += t.flow;
     report.phase_ms.optimizer += t.optimizer;
+    report.phase_ms.iteration += t.iteration;
     const int done = it - report.start_iteration;
     if (done <= tail) {
       first_sum += terms.photometric;

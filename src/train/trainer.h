@@ -91,7 +91,9 @@ struct LossTerms {
   std::int64_t consistency_pixels = 0;
 };
 
-// Wall time per phase, milliseconds (summed over iterations in a report).
+// Wall time per phase, milliseconds (summed over iterations in a report). The flow estimate runs
+// concurrently with the perturbed camera's forward, loss and backward, so the phases can sum to
+// more than `iteration`, the whole iteration's wall time.
 struct PhaseTimes {
   double main_forward = 0;
   double main_backward = 0;
@@ -102,6 +104,7 @@ struct PhaseTimes {
   double losses = 0;     // appearance, shadow lookup, photometric, consistency, regularisers
   double flow = 0;       // flow-shift estimation and the warp with its backward
   double optimizer = 0;  // Adam steps, pruning and the opacity reset
+  double iteration = 0;  // the whole iteration
   std::map<std::string, double> AsMap() const;
 };
 

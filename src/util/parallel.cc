@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 namespace eogs::util {
 
@@ -50,6 +51,10 @@ void ParallelForChunks(std::size_t num_chunks, const std::function<void(std::siz
         for (std::size_t c = r.begin(); c != r.end(); ++c) body(c);
       },
       tbb::simple_partitioner());
+}
+
+void ParallelInvoke(const std::function<void()>& a, const std::function<void()>& b) {
+  tbb::parallel_invoke(a, b);
 }
 
 }  // namespace eogs::util

@@ -41,4 +41,8 @@ inline std::size_t NumChunks(std::size_t n, std::size_t grain) {
 // Calls body(chunk_index) for chunk_index in [0, num_chunks), possibly concurrently.
 void ParallelForChunks(std::size_t num_chunks, const std::function<void(std::size_t chunk)>& body);
 
+// Calls a() and b(), possibly concurrently, and returns when both have returned. Each may use
+// ParallelFor inside; their results must not depend on which thread runs them.
+void ParallelInvoke(const std::function<void()>& a, const std::function<void()>& b);
+
 }  // namespace eogs::util

@@ -34,6 +34,15 @@ TEST(ParallelFor, ChunkedSumIsDeterministic) {
   for (int k = 0; k < 5; ++k) EXPECT_EQ(sum(), first);
 }
 
+TEST(ParallelInvoke, RunsBothCallsBeforeReturning) {
+  std::atomic<int> a{0}, b{0};
+  ParallelInvoke(
+      [&] { ParallelFor(100, 7, [&](std::size_t lo, std::size_t hi) { a += int(hi - lo); }); },
+      [&] { b = 1; });
+  EXPECT_EQ(a.load(), 100);
+  EXPECT_EQ(b.load(), 1);
+}
+
 TEST(ThreadLimit, LimitsParallelism) {
   ThreadLimit limit(1);
   EXPECT_EQ(MaxThreads(), 1);

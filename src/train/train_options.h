@@ -26,9 +26,11 @@ struct TrainOptions {
 
   // ---- images (METHOD §1.8) ----
   std::string mode = "rgb";  // "rgb" (d = 3), "3pan" (PAN in 3 channels), "pan1" (d = 1)
-  // 3-band input in PAN modes: a PAN-equivalent, "wv3_mix" or "mean" (training_targets.h), or
+  // 3-band input in PAN modes: a PAN-equivalent, "mean" or "wv3_mix" (training_targets.h), or
   // "bands": 3pan trains on the 3 bands as they are (as rgb would; pan1 refuses a 3-band input).
-  std::string pan_from_rgb = "wv3_mix";
+  // "mean" since it scored better on JAX_068 (EOGS preset, 3pan, seed 1337: TSDF / nadir 1.23 /
+  // 1.27 m against wv3_mix's 1.42 / 1.46; the mix's negative blue weight amplifies noise).
+  std::string pan_from_rgb = "mean";
   double stretch_low_percentile = 0.5;    // 11/16-bit inputs: DN at this percentile -> 0, [0, 50)
   double stretch_high_percentile = 99.5;  // ... and at this one -> 1, (50, 100]
   // Train on the images reduced k times per axis (k×k block means; our addition, 1 = the

@@ -30,10 +30,16 @@ TEST(MakeTrainingTargets, RgbEightBitDividesBy255) {
   EXPECT_FLOAT_EQ(t[0].at(2, 0, 1), 0.0f);
 }
 
-TEST(MakeTrainingTargets, ThreePanRepeatsTheWv3Mix) {
+TEST(MakeTrainingTargets, ThreePanRepeatsThePanEquivalent) {
   TrainOptions o;
   o.mode = "3pan";
   TargetScaling s;
+  // The default PAN-equivalent is the band mean.
+  const auto m = MakeTrainingTargets({Rgb(255, 51, 0)}, {"v"}, 8, o, &s);
+  ASSERT_EQ(m[0].channels(), 3);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[0].at(c, 1, 1), 0.4f, 1e-6);
+  EXPECT_EQ(s.pan_formula, "mean");
+  o.pan_from_rgb = "wv3_mix";
   const auto t = MakeTrainingTargets({Rgb(127.5f, 127.5f, 127.5f)}, {"v"}, 8, o, &s);
   const float expected = 0.5f * (0.438469f + 1.1331377f - 0.6794343f) + 0.0016913427f;
   ASSERT_EQ(t[0].channels(), 3);

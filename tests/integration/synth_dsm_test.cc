@@ -136,7 +136,10 @@ TEST(SynthDsm, ShortTrainingRecoversMostOfTheGeneratedRelief) {
 // Issue 8's target. DISABLED: not met yet. Measured with this test (2 threads, machine shared
 // with a JAX_068 training), since the generator's rooftop units: TSDF MAE 1.29 m at 1500
 // iterations (0.27 of the flat plane's 4.88 m, 134 s), 1.25 m at 3000 (0.256, 246 s); before
-// them 1.42 and 1.20 m (0.246): neither the 1.0 m nor, now, the ratio is met.
+// them 1.42 and 1.20 m (0.246): neither the 1.0 m nor, now, the ratio is met. With bc0723e
+// (the flow frame fixed to the scene since): 1.41 m at 1500 (98 s), and 1.405 m with 597f602.
+// The EOGS preset instead (3pan, 3000 iterations, the scene through `eogs prepare
+// --height-range -27 -2`): TSDF 1.22 m, nadir 1.47 m.
 // The errors (`eogs run --preset eogspp`, 3000 iterations): roofs 1.8 m (step edges blurred,
 // edges low), the ground within 6 m of a building 1.9 m (too high where it lies in a cast
 // shadow: the roof-over-its-shadow failure seen on JAX_068), the marker's flat textureless

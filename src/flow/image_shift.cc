@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <initializer_list>
 #include <utility>
 #include <vector>
@@ -248,6 +249,79 @@ ImageShift EstimateByPhaseCorrelation(const std::vector<float>& obs,
   return shift;
 }
 
+// Global translation by the enhanced correlation coefficient (Evangelidis & Psarakis 2008,
+// cv::findTransformECC with MOTION_TRANSLATION): the t maximising the zero-mean normalised
+// correlation of obs(p) and ren(p + t), so invariant to a gain and offset between the two, over
+// the pixels inside the border (and of positive weight). Coarse to fine on a pyramid (levels
+// while the smaller side stays >= 96 px, at most 3 below full resolution), so that shifts of
+// several pixels converge; t = Δ̄ by findTransformECC's convention input(warp(p)) ≈ template(p).
+ImageShift EstimateByEcc(const std::vector<float>& obs,
+                         const std::vector<float>& ren,
+                         int h,
+                         int w,
+                         const ShiftOptions& options,
+                         const util::ImageF* weights) {
+  ImageShift shift;
+  cv::Mat obs_m(h, w, CV_32FC1), ren_m(h, w, CV_32FC1), mask(h, w, CV_8UC1, cv::Scalar(0));
+  const int b = options.border_px;
+  for (int y = 0; y < h; ++y) {
+    auto* o = obs_m.ptr<float>(y);
+    auto* r = ren_m.ptr<float>(y);
+    auto* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const bool finite = std::isfinite(obs[i]) && std::isfinite(ren[i]);
+      o[x] = std::isfinite(obs[i]) ? obs[i] : 0.0f;
+      r[x] = std::isfinite(ren[i]) ? ren[i] : 0.0f;
+      const bool inside = y >= b && y < h - b && x >= b && x < w - b;
+      const float wt = weights ? weights->at(0, y, x) : 1.0f;
+      if (finite && inside && wt > 0) {
+        m[x] = 255;
+        ++shift.num_pixels;
+      }
+    }
+  }
+  if (shift.num_pixels == 0) return shift;
+  std::vector<cv::Mat> obs_pyr{obs_m}, ren_pyr{ren_m}, mask_pyr{mask};
+  while (obs_pyr.size() < 4 && std::min(obs_pyr.back().rows, obs_pyr.back().cols) >= 192) {
+    cv::Mat o, r, m;
+    cv::pyrDown(obs_pyr.back(), o);
+    cv::pyrDown(ren_pyr.back(), r);
+    // A coarse pixel is usable only where its whole footprint was.
+    cv::resize(mask_pyr.back(), m, o.size(), 0, 0, cv::INTER_NEAREST);
+    cv::erode(m, m, cv::Mat());
+    obs_pyr.push_back(o);
+    ren_pyr.push_back(r);
+    mask_pyr.push_back(m);
+  }
+  cv::Mat warp = cv::Mat::eye(2, 3, CV_32F);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-4);
+  try {
+    for (int level = static_cast<int>(obs_pyr.size()) - 1; level >= 0; --level) {
+      shift.response = cv::findTransformECC(obs_pyr[level],
+                                            ren_pyr[level],
+                                            warp,
+                                            cv::MOTION_TRANSLATION,
+                                            criteria,
+                                            mask_pyr[level],
+                                            /*gaussFiltSize=*/level > 0 ? 3 : 1);
+      if (level > 0) {
+        // pyrDown samples every second pixel (p_{l−1} = 2·p_l): a translation t_l at level l
+        // is 2·t_l at level l − 1.
+        warp.at<float>(0, 2) *= 2.0f;
+        warp.at<float>(1, 2) *= 2.0f;
+      }
+    }
+  } catch (const cv::Exception&) {
+    // No convergence (e.g. textureless pair): nothing usable.
+    shift.num_pixels = 0;
+    return shift;
+  }
+  shift.dx_px = warp.at<float>(0, 2);
+  shift.dy_px = warp.at<float>(1, 2);
+  return shift;
+}
+
 // Per-axis taps of a constant shift with border clamping: output index i reads
 // (1 − f)·in[i0] + f·in[i1] with the coordinate clamp(i + shift, 0, size − 1).
 struct AxisTaps {
@@ -286,9 +360,17 @@ ImageShift EstimateImageShift(const util::ImageF& observation,
   const int h = observation.height(), w = observation.width();
   const std::vector<float> obs = Gray(observation);
   const std::vector<float> ren = Gray(render);
-  ImageShift shift = options.estimator == ShiftEstimator::kPhaseCorrelate
-                         ? EstimateByPhaseCorrelation(obs, ren, h, w)
-                         : EstimateByDis(obs, ren, h, w, options, weights);
+  ImageShift shift;
+  switch (options.estimator) {
+    case ShiftEstimator::kPhaseCorrelate:
+      shift = EstimateByPhaseCorrelation(obs, ren, h, w);
+      break;
+    case ShiftEstimator::kEcc:
+      shift = EstimateByEcc(obs, ren, h, w, options, weights);
+      break;
+    default:
+      shift = EstimateByDis(obs, ren, h, w, options, weights);
+  }
   shift.magnitude_px = 0.5 * (std::abs(shift.dx_px) + std::abs(shift.dy_px));
   shift.accepted = shift.num_pixels > 0 && std::isfinite(shift.magnitude_px) &&
                    shift.magnitude_px < options.max_shift_px;
@@ -353,6 +435,7 @@ void ApplyImageShiftBackward(const util::ImageF& dL_dout,
 std::optional<ShiftEstimator> ShiftEstimatorFromName(const std::string& name) {
   if (name == "dis") return ShiftEstimator::kDis;
   if (name == "phase_correlate") return ShiftEstimator::kPhaseCorrelate;
+  if (name == "ecc") return ShiftEstimator::kEcc;
   return std::nullopt;
 }
 

@@ -25,6 +25,7 @@ namespace eogs::flow {
 enum class ShiftEstimator {
   kDis,             // cv::DISOpticalFlow dense flow, reduced to one vector (the default)
   kPhaseCorrelate,  // cv::phaseCorrelate with a Hanning window (cheaper, one peak)
+  kEcc,             // cv::findTransformECC translation, coarse to fine (gain/offset invariant)
 };
 
 enum class DisPreset { kUltrafast, kFast, kMedium };  // cv::DISOpticalFlow::PRESET_*
@@ -56,10 +57,12 @@ struct ImageShift {
   bool accepted = false;    // finite and (|dx| + |dy|)/2 < max_shift_px
   double magnitude_px = 0;  // (|dx| + |dy|)/2
   double spread_px = 0;     // DIS: median |flow − Δ̄| (L1 over the axes); phase correlation: 0
-  double response = 0;      // phase correlation: peak response in [0, 1]; DIS: 1
+  double response = 0;      // phase correlation: peak response in [0, 1]; ECC: the final
+                            // correlation coefficient in [-1, 1]; DIS: 1
   // Pixels that entered the reduction. DIS: every 2^s-th pixel per axis inside the border, s
   // the preset's finest pyramid level (1 for medium, 2 for fast and ultrafast), where DIS
-  // estimates the field before upsampling it.
+  // estimates the field before upsampling it; ECC: every pixel inside the border of positive
+  // weight.
   std::int64_t num_pixels = 0;
 };
 
@@ -68,7 +71,8 @@ struct ImageShift {
 // stretched to 8 bits with one common linear map (their joint 0.5–99.5 % range, taken
 // from every second pixel per axis) for DIS.
 // `weights`, when given, is [1, H, W] >= 0 (0 = masked out, e.g. the render's opacity or a
-// validity mask); DIS then reduces with weighted statistics; phase correlation ignores it.
+// validity mask); DIS then reduces with weighted statistics, ECC leaves the zero-weight
+// pixels out; phase correlation ignores it.
 // Throws InternalError for mismatched shapes (a programming error); a result with
 // accepted = false when nothing is usable (e.g. a constant image).
 ImageShift EstimateImageShift(const util::Image<float>& observation,
@@ -87,7 +91,7 @@ void ApplyImageShiftBackward(const util::Image<float>& dL_dout,
                              double dy_px,
                              util::Image<float>* dL_dimage);
 
-// Names used in configs: "dis" / "phase_correlate", "ultrafast" / "fast" / "medium",
+// Names used in configs: "dis" / "phase_correlate" / "ecc", "ultrafast" / "fast" / "medium",
 // "median" / "mean". std::nullopt for any other name.
 std::optional<ShiftEstimator> ShiftEstimatorFromName(const std::string& name);
 std::optional<DisPreset> DisPresetFromName(const std::string& name);

@@ -265,7 +265,7 @@ void TrainOptions::Check(const std::string& source) const {
   Require(early_stop_check_every >= 0, "early_stop_check_every", ">= 0", early_stop_check_every, s);
   Require(flow_estimator == "none" || flow::ShiftEstimatorFromName(flow_estimator).has_value(),
           "flow_estimator",
-          "one of none, dis, phase_correlate",
+          "one of none, dis, phase_correlate, ecc",
           "'" + flow_estimator + "'",
           s);
   Require(flow::DisPresetFromName(flow_dis_preset).has_value(),

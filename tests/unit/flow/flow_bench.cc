@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
        eogs::flow::ShiftEstimator::kPhaseCorrelate,
        eogs::flow::DisPreset::kMedium,
        false},
+      {"ecc", eogs::flow::ShiftEstimator::kEcc, eogs::flow::DisPreset::kMedium, false},
   };
   for (const Case& c : cases) {
     eogs::flow::ShiftOptions o;

@@ -148,11 +148,31 @@ TEST(ImageShift, PhaseCorrelationRecoversASubPixelShiftOfARealImage) {
   EXPECT_GT(s.response, 0.1);
 }
 
+// ECC fits the translation directly (no dense field to reduce) and is invariant to a gain and
+// offset between the images: with the render at 0.6× contrast plus 0.2 it is within 0.03 px
+// (measured: 0.002–0.028), where DIS, which assumes constant brightness, is off by up to 0.14.
+TEST(ImageShift, EccRecoversASubPixelShiftOfARealImageUnderAGainAndOffset) {
+  EOGS_REQUIRE_JAX068();
+  for (const auto& [dx, dy] : {std::pair{2.5, -1.5}, std::pair{-0.3, 0.7}}) {
+    ShiftedPair p = MakePair(dx, dy);
+    for (float& v : p.render.data()) v = 0.6f * v + 0.2f;
+    ShiftOptions o;
+    o.estimator = ShiftEstimator::kEcc;
+    const ImageShift s = EstimateImageShift(p.observation, p.render, o);
+    EXPECT_TRUE(s.accepted);
+    EXPECT_NEAR(s.dx_px, dx, 0.04);
+    EXPECT_NEAR(s.dy_px, dy, 0.04);
+    EXPECT_GT(s.response, 0.9);
+    EXPECT_EQ(s.num_pixels, 304 * 304);  // inside the 8 px border
+  }
+}
+
 TEST(ImageShift, ShiftsAboveTheGateAreRejected) {
   EOGS_REQUIRE_JAX068();
   // (|7| + |4|)/2 = 5.5 px >= 5: measured, but not accepted.
   const ShiftedPair p = MakePair(7.0, 4.0);
-  for (ShiftEstimator e : {ShiftEstimator::kDis, ShiftEstimator::kPhaseCorrelate}) {
+  for (ShiftEstimator e :
+       {ShiftEstimator::kDis, ShiftEstimator::kPhaseCorrelate, ShiftEstimator::kEcc}) {
     ShiftOptions o;
     o.estimator = e;
     const ImageShift s = EstimateImageShift(p.observation, p.render, o);
@@ -179,18 +199,30 @@ TEST(ImageShift, WeightsMaskPixelsOut) {
   EXPECT_NEAR(s.dx_px, 1.25, 0.1);
   EXPECT_NEAR(s.dy_px, 0.5, 0.1);
   EXPECT_LT(s.num_pixels, 320 * 170);
+  ShiftOptions ecc;
+  ecc.estimator = ShiftEstimator::kEcc;
+  const ImageShift e = EstimateImageShift(p.observation, p.render, ecc, &weights);
+  EXPECT_TRUE(e.accepted);
+  EXPECT_NEAR(e.dx_px, 1.25, 0.05);
+  EXPECT_NEAR(e.dy_px, 0.5, 0.05);
+  EXPECT_EQ(e.num_pixels, 304 * (160 - 8));  // the unmasked half inside the border
 }
 
 TEST(ImageShift, ConstantImagesAreNotAccepted) {
   const util::ImageF flat(1, 64, 64, 0.5f);
-  const ImageShift s = EstimateImageShift(flat, flat, ShiftOptions{});
-  EXPECT_FALSE(s.accepted);
-  EXPECT_EQ(s.num_pixels, 0);
+  for (ShiftEstimator e : {ShiftEstimator::kDis, ShiftEstimator::kEcc}) {
+    ShiftOptions o;
+    o.estimator = e;
+    const ImageShift s = EstimateImageShift(flat, flat, o);
+    EXPECT_FALSE(s.accepted);
+    EXPECT_EQ(s.num_pixels, 0);
+  }
 }
 
 TEST(ImageShift, NamesMapToEnums) {
   EXPECT_EQ(ShiftEstimatorFromName("dis"), ShiftEstimator::kDis);
   EXPECT_EQ(ShiftEstimatorFromName("phase_correlate"), ShiftEstimator::kPhaseCorrelate);
+  EXPECT_EQ(ShiftEstimatorFromName("ecc"), ShiftEstimator::kEcc);
   EXPECT_FALSE(ShiftEstimatorFromName("raft"));
   EXPECT_EQ(DisPresetFromName("medium"), DisPreset::kMedium);
   EXPECT_EQ(DisPresetFromName("ultrafast"), DisPreset::kUltrafast);

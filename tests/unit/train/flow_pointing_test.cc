@@ -26,6 +26,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 
 namespace eogs::train {
 namespace {
@@ -114,22 +115,22 @@ TEST(FlowPointing, RecoversAKnownRpcOffsetOfOneView) {
   const util::ImageF render_moved =
       splat::RasterizeForward(model, moved, settings, &state).features;
 
-  for (flow::ShiftEstimator e :
-       {flow::ShiftEstimator::kDis, flow::ShiftEstimator::kPhaseCorrelate}) {
+  for (const auto& [e, name] : {std::pair{flow::ShiftEstimator::kDis, "dis"},
+                                std::pair{flow::ShiftEstimator::kPhaseCorrelate, "phase_correlate"},
+                                std::pair{flow::ShiftEstimator::kEcc, "ecc"}}) {
     flow::ShiftOptions o;
     o.estimator = e;
     const flow::ImageShift aligned = flow::EstimateImageShift(observation, render_original, o);
     EXPECT_NEAR(aligned.dx_px, 0.0, 0.2);
     EXPECT_NEAR(aligned.dy_px, 0.0, 0.2);
     const flow::ImageShift shift = flow::EstimateImageShift(observation, render_moved, o);
-    const std::string name = e == flow::ShiftEstimator::kDis ? "dis" : "phase_correlate";
-    RecordProperty(name + "_aligned_px",
+    RecordProperty(std::string(name) + "_aligned_px",
                    std::to_string(aligned.dx_px) + " " + std::to_string(aligned.dy_px));
-    RecordProperty(name + "_moved_px",
+    RecordProperty(std::string(name) + "_moved_px",
                    std::to_string(shift.dx_px) + " " + std::to_string(shift.dy_px));
     EXPECT_TRUE(shift.accepted);
-    EXPECT_NEAR(shift.dx_px, 2.5, 0.2) << "estimator " << static_cast<int>(e);
-    EXPECT_NEAR(shift.dy_px, -1.5, 0.2) << "estimator " << static_cast<int>(e);
+    EXPECT_NEAR(shift.dx_px, 2.5, 0.2) << name;
+    EXPECT_NEAR(shift.dy_px, -1.5, 0.2) << name;
     // The warp the training applies then aligns the render with the observation.
     const util::ImageF warped = flow::ApplyImageShift(render_moved, shift.dx_px, shift.dy_px);
     const flow::ImageShift residual = flow::EstimateImageShift(observation, warped, o);

@@ -142,7 +142,11 @@ TEST(SynthFlow, RecoversInjectedPointingErrors) {
 // model's 3D position, which "mean" leaves free: the gauge fit moved up to 0.8 px per view with
 // "mean" and 0.3 with "scene"). The residual is not noise (the last 1, 5 and 10
 // estimates agree) and is largest in rows for two views (+0.3, −0.25 px): the model absorbs part
-// of the misalignment it was first trained with into view-specific geometry.
+// of the misalignment it was first trained with into view-specific geometry. Neither the
+// estimator nor the start is the limit: ECC (train.flow_estimator=ecc) gives RMS 0.091 but the
+// same worst view (0.237 against DIS's 0.236 at 1500), and with `eogs prepare`'s tie-point
+// correction first (alone: RMS 0.113, worst 0.256 over the training views) the coarse step plus
+// the flow end at worst 0.261 / 0.257 px (DIS / ECC, scene frame, 1500) and 0.195 / 0.233 (3000).
 TEST(SynthFlow, DISABLED_RecoversInjectedPointingErrorsWithinTheIssuesTolerance) {
   const FlowRecovery r = TrainWithInjectedPointingErrors(3000);
   EXPECT_LT(r.worst_px, 0.2);

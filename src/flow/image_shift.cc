@@ -368,8 +368,9 @@ ImageShift EstimateImageShift(const util::ImageF& observation,
     case ShiftEstimator::kEcc:
       shift = EstimateByEcc(obs, ren, h, w, options, weights);
       break;
-    default:
+    case ShiftEstimator::kDis:
       shift = EstimateByDis(obs, ren, h, w, options, weights);
+      break;
   }
   shift.magnitude_px = 0.5 * (std::abs(shift.dx_px) + std::abs(shift.dy_px));
   shift.accepted = shift.num_pixels > 0 && std::isfinite(shift.magnitude_px) &&

@@ -149,7 +149,7 @@ TEST(ImageShift, PhaseCorrelationRecoversASubPixelShiftOfARealImage) {
 }
 
 // ECC fits the translation directly (no dense field to reduce) and is invariant to a gain and
-// offset between the images: with the render at 0.6× contrast plus 0.2 it is within 0.03 px
+// offset between the images: with the render at 0.6× contrast plus 0.2 it is within 0.04 px
 // (measured: 0.002–0.028), where DIS, which assumes constant brightness, is off by up to 0.14.
 TEST(ImageShift, EccRecoversASubPixelShiftOfARealImageUnderAGainAndOffset) {
   EOGS_REQUIRE_JAX068();

@@ -8,7 +8,9 @@
 #   tests/integration/jax_aoi_experiment.sh OUT_DIR [eogs train options...]
 #   AOI="XMIN YMIN XMAX YMAX" BUILD=build JAX=../shared/data/jax_068 tests/integration/jax_aoi_experiment.sh ...
 #
-# Measured (2 cores, 2000 iterations, ~5 min): EOGS preset MAE 6.06 m; weight_opacity 1.0: 3.90 m.
+# Measured (e6ab8d6, `--preset eogs --mode rgb --seed 1337 --iterations 2000 --threads 1`,
+# 253 s): MAE 1.48 m; the reference's schedule (no translucency pruning, shadows and view
+# consistency from 1000) 5.53 m.
 set -euo pipefail
 out=${1:?usage: $0 OUT_DIR [eogs train options...]}
 shift

@@ -4,6 +4,8 @@
 # options, the nadir DSM over the AOI, `eogs eval` against the LiDAR (water classes, tree mask,
 # registration). The default AOI (UTM 17N 436130 3357590 436250 3357710) holds the cross-shaped
 # tower, its cast shadows, flat roofs, parking and trees; a flat plane scores 7.31 m there.
+# AOI="436087 3357547 436207 3357667" holds the whole tower and its north-west cast shadow,
+# where the full tile's largest error lies (defaults: 2.51–2.64 m over three seeds).
 #
 #   tests/integration/jax_aoi_experiment.sh OUT_DIR [eogs train options...]
 #   AOI="XMIN YMIN XMAX YMAX" BUILD=build JAX=../shared/data/jax_068 tests/integration/jax_aoi_experiment.sh ...

@@ -2,7 +2,8 @@
 # JAX_068 end to end with the step commands: prepare -> train -> dsm -> eval, on the 19
 # WorldView-3 views of ../shared/data/jax_068 with the bundle-adjusted RPCs and the official
 # train/test split (8 train, 2 test; the other 9 views are marked unused), EOGS preset, RGB.
-# Training is the long step (5000 iterations: hours on 2 cores; `eogs bench raster` says how
+# Training is the long step (5000 iterations: about 20 minutes on 2 idle cores of a 2026
+# server, AMD EPYC with AVX-512; `eogs bench raster` says how
 # fast this machine is); `eogs train` checkpoints and resumes with --resume.
 # Usage: examples/jax_068.sh [OUT_DIR]   (EOGS=path/to/eogs to choose the binary)
 set -euo pipefail

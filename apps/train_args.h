@@ -19,13 +19,14 @@ class TrainArgs {
   explicit TrainArgs(std::string default_preset) : preset_(std::move(default_preset)) {}
 
   void Add(CLI::App& app) {
-    app.add_option("--preset",
-                   preset_,
-                   "Option preset: eogs (EOGS baseline, 5000 iterations) or eogspp (EOGS++: "
-                   "3pan (a PAN band repeated, 3 bands as they are), opacity reset, early "
-                   "stopping, flow correction, at most 40000 iterations)")
-        ->check(CLI::IsMember(train::PresetNames()))
-        ->capture_default_str();
+    preset_option_ =
+        app.add_option("--preset",
+                       preset_,
+                       "Option preset: eogs (EOGS baseline, 5000 iterations) or eogspp (EOGS++: "
+                       "3pan (a PAN band repeated, 3 bands as they are), opacity reset, early "
+                       "stopping, flow correction, at most 40000 iterations)")
+            ->check(CLI::IsMember(train::PresetNames()))
+            ->capture_default_str();
     app.add_option(
            "--train-config", config_, "Training config JSON (schemas/train_config.schema.json)")
         ->check(CLI::ExistingFile);
@@ -52,8 +53,23 @@ class TrainArgs {
 
   const std::string& preset() const { return preset_; }
 
+  // Of `keys` (option names as in the config JSON), those the command line sets: all of them
+  // with an explicit --preset or a --train-config, else those of --set, --mode and --seed.
+  // (--iterations and --threads are left out: a resumed run may change them.)
+  std::vector<std::string> GivenAmong(const std::vector<std::string>& keys) const {
+    if ((preset_option_ != nullptr && preset_option_->count() > 0) || !config_.empty()) return keys;
+    std::vector<std::string> given;
+    for (const std::string& key : keys) {
+      bool set = (key == "mode" && mode_) || (key == "seed" && seed_);
+      for (const std::string& s : sets_) set = set || s.rfind("train." + key + "=", 0) == 0;
+      if (set) given.push_back(key);
+    }
+    return given;
+  }
+
  private:
   std::string preset_;
+  CLI::Option* preset_option_ = nullptr;
   std::string config_;
   std::vector<std::string> sets_;
   std::optional<std::string> mode_;

@@ -1,7 +1,8 @@
 // `eogs train scene.json -o run/`: trains the EOGS Gaussian model of a scene manifest and
 // writes model.ply, cameras.json, train_log.jsonl and train_report.json into the run folder.
 // Option precedence: --preset (eogs = the built-in defaults, or eogspp) < --train-config < --set <
-// explicit flags. The effective options are printed before training (unless --quiet).
+// explicit flags; with --resume, the checkpoint's options. The effective options are printed
+// before training (unless --quiet).
 #include "command.h"
 #include "commands.h"
 #include "progress_printer.h"
@@ -12,6 +13,8 @@
 #include "train/trainer.h"
 #include "train/training_scene.h"
 #include "util/error.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <optional>
@@ -37,7 +40,11 @@ class TrainCommand : public Command {
     train_args_.Add(app);
     app.add_option("--checkpoint-every", checkpoint_every_, "Checkpoint every N iterations")
         ->check(CLI::NonNegativeNumber);
-    app.add_option("--resume", resume_, "Resume from the checkpoint.bin of this run folder")
+    app.add_option("--resume",
+                   resume_,
+                   "Resume from the checkpoint.bin of this run folder, with the options it was "
+                   "trained with (the command line may change only --iterations, "
+                   "--checkpoint-every and --threads)")
         ->check(CLI::ExistingDirectory);
   }
 
@@ -47,10 +54,37 @@ class TrainCommand : public Command {
       options.checkpoint_every = *checkpoint_every_;
       options.Check("--checkpoint-every");
     }
+    std::string origin = "preset " + train_args_.preset();
+    if (!resume_.empty()) {
+      // A resumed run trains with the options stored in its checkpoint; the command line may
+      // change only --iterations, --checkpoint-every and --threads.
+      const train::TrainOptions stored = train::ResumedTrainOptions(resume_, options);
+      {
+        const std::vector<std::string> conflicts =
+            train_args_.GivenAmong(train::ResumeConflicts(stored, options));
+        if (!conflicts.empty()) {
+          const nlohmann::json here = nlohmann::json::parse(train::TrainOptionsJson(options));
+          const nlohmann::json there = nlohmann::json::parse(train::TrainOptionsJson(stored));
+          std::string names;
+          for (const std::string& c : conflicts) {
+            names += (names.empty() ? "train." : ", train.") + c + " (" + here[c].dump() +
+                     " here, " + there[c].dump() + " in the checkpoint)";
+          }
+          throw ConfigError(
+              "train: --resume continues a run with the options it was trained "
+              "with, but the command line changes " +
+              names +
+              "; drop those options, or train a new run folder without --resume "
+              "[" +
+              resume_ + "/checkpoint.bin]");
+        }
+      }
+      options = stored;
+      origin = "resumed from " + resume_;
+    }
     if (!global.quiet)
-      std::printf("effective options (preset %s): %s\n",
-                  train_args_.preset().c_str(),
-                  train::TrainOptionsJson(options).c_str());
+      std::printf(
+          "effective options (%s): %s\n", origin.c_str(), train::TrainOptionsJson(options).c_str());
 
     const io::SceneManifest manifest = io::ReadSceneManifest(scene_);
     const train::TrainingScene scene = train::LoadTrainingScene(manifest, options);

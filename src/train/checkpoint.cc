@@ -178,31 +178,57 @@ void SaveCheckpoint(const TrainState& state,
   util::WriteFileAtomically(path, out);
 }
 
-TrainOptions LoadCheckpoint(const std::string& path,
-                            const TrainingScene& scene,
-                            TrainState* state) {
+namespace {
+
+Reader OpenCheckpoint(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("train: cannot open checkpoint '" + path + "' (--resume)");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  Reader r(buffer.str(), path);
-  if (r.GetString(sizeof(kMagic)) != std::string(kMagic, sizeof(kMagic)))
+  return Reader(buffer.str(), path);
+}
+
+// Checks the magic and the version and returns the JSON header; `r` is left at the arrays.
+Json ReadHeader(Reader* r, const std::string& path) {
+  if (r->GetString(sizeof(kMagic)) != std::string(kMagic, sizeof(kMagic)))
     throw InputError("train: not an eogs checkpoint [" + path + "]");
-  const auto version = r.Get<std::uint32_t>();
+  const auto version = r->Get<std::uint32_t>();
   if (version != kVersion)
     throw InputError("train: checkpoint version " + std::to_string(version) +
                      " unsupported; "
                      "expected " +
                      std::to_string(kVersion) + " [" + path + "]");
-  const auto header_size = r.Get<std::uint64_t>();
-  const Json header = Json::parse(r.GetString(header_size), nullptr, false);
-  if (header.is_discarded()) r.Truncated();
-  // The options, through the strict reader (a temporary document keeps one code path).
+  const auto header_size = r->Get<std::uint64_t>();
+  Json header = Json::parse(r->GetString(header_size), nullptr, false);
+  if (header.is_discarded() || !header.is_object() || !header.contains("options") ||
+      !header["options"].is_object())
+    r->Truncated();
+  return header;
+}
+
+// The stored options, through the strict reader (a temporary document keeps one code path).
+TrainOptions OptionsOf(const Json& header) {
   TrainOptions options;
   for (const auto& [key, value] : header["options"].items())
     ApplyTrainOverride(
         "train." + key + "=" + (value.is_string() ? value.get<std::string>() : value.dump()),
         &options);
+  return options;
+}
+
+}  // namespace
+
+TrainOptions ReadCheckpointOptions(const std::string& path) {
+  Reader r = OpenCheckpoint(path);
+  return OptionsOf(ReadHeader(&r, path));
+}
+
+TrainOptions LoadCheckpoint(const std::string& path,
+                            const TrainingScene& scene,
+                            TrainState* state) {
+  Reader r = OpenCheckpoint(path);
+  Json header = ReadHeader(&r, path);
+  const TrainOptions options = OptionsOf(header);
   std::vector<std::string> names;
   for (const TrainingView& v : scene.views) names.push_back(v.name);
   if (header["view_names"].get<std::vector<std::string>>() != names)

@@ -21,6 +21,10 @@ void SaveCheckpoint(const TrainState& state,
                     const TrainingScene& scene,
                     const std::string& path);
 
+// The options a checkpoint was written with (its header only). Throws InputError naming the
+// file for a missing, truncated or foreign file.
+TrainOptions ReadCheckpointOptions(const std::string& path);
+
 // Reads a checkpoint written for `scene` (the same training views by name, in order) into
 // *state and returns the options it was written with. Throws InputError naming the file for a
 // missing, truncated or foreign file, or one written for other views.

@@ -729,6 +729,25 @@ TrainReport RunIterations(const TrainingScene& scene,
   return report;
 }
 
+TrainOptions ResumedTrainOptions(const std::string& resume_dir, const TrainOptions& requested) {
+  TrainOptions o =
+      ReadCheckpointOptions((std::filesystem::path(resume_dir) / "checkpoint.bin").string());
+  o.iterations = requested.iterations;
+  o.checkpoint_every = requested.checkpoint_every;
+  o.threads = requested.threads;
+  return o;
+}
+
+std::vector<std::string> ResumeConflicts(const TrainOptions& a, const TrainOptions& b) {
+  const Json ja = Json::parse(TrainOptionsJson(a)), jb = Json::parse(TrainOptionsJson(b));
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : ja.items()) {
+    if (key == "iterations" || key == "checkpoint_every" || key == "threads") continue;
+    if (!jb.contains(key) || jb[key] != value) keys.push_back(key);
+  }
+  return keys;
+}
+
 TrainReport Train(const TrainingScene& scene,
                   const TrainOptions& options,
                   const TrainControl& control) {
@@ -740,10 +759,18 @@ TrainReport Train(const TrainingScene& scene,
   if (!control.resume_from.empty()) {
     const std::string path =
         (std::filesystem::path(control.resume_from) / "checkpoint.bin").string();
-    effective = LoadCheckpoint(path, scene, &state);
-    effective.iterations = options.iterations;
-    effective.checkpoint_every = options.checkpoint_every;
-    effective.threads = options.threads;
+    const TrainOptions stored = LoadCheckpoint(path, scene, &state);
+    const std::vector<std::string> conflicts = ResumeConflicts(stored, options);
+    if (!conflicts.empty()) {
+      const Json a = Json::parse(TrainOptionsJson(options)),
+                 b = Json::parse(TrainOptionsJson(stored));
+      const std::string& key = conflicts.front();
+      throw ConfigError("train: a resumed run keeps the options it was trained with; 'train." +
+                        key + "' is " + a[key].dump() + " here but " + b[key].dump() +
+                        " in the checkpoint (" + std::to_string(conflicts.size()) +
+                        " option(s) differ) [" + path + "]");
+    }
+    effective = ResumedTrainOptions(control.resume_from, options);
     effective.Check();
     if (state.iteration >= effective.iterations)
       throw ConfigError("train: the checkpoint is at iteration " + std::to_string(state.iteration) +

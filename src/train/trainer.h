@@ -146,10 +146,22 @@ TrainReport RunIterations(const TrainingScene& scene,
                           const TrainControl& control,
                           TrainState* state);
 
+// The options a run resumed from `resume_dir` (a run folder holding checkpoint.bin) trains
+// with: those stored in the checkpoint, except `iterations`, `checkpoint_every` and `threads`,
+// which come from `requested`. Load the TrainingScene with these (its targets, sun cameras and
+// shadow lookups depend on the mode, the stretch, the downsampling and the sun settings).
+// Throws InputError naming the file for a missing, truncated or foreign checkpoint.
+TrainOptions ResumedTrainOptions(const std::string& resume_dir, const TrainOptions& requested);
+
+// The option names (config-JSON keys) whose values differ between `a` and `b`, ignoring
+// `iterations`, `checkpoint_every` and `threads` (the three a resume may change).
+std::vector<std::string> ResumeConflicts(const TrainOptions& a, const TrainOptions& b);
+
 // Trains from scratch or from control.resume_from and writes every output file into
-// control.run_dir. On resume the options stored in the checkpoint are used, except
-// `iterations`, `checkpoint_every` and `threads`, which come from `options`. Throws
-// InputError for a checkpoint of another scene, NumericError for a non-finite loss.
+// control.run_dir. On resume `options` must be ResumedTrainOptions(control.resume_from, ...)
+// (ConfigError naming the first differing option otherwise: the scene was then loaded for
+// another training). Throws InputError for a checkpoint of another scene, NumericError for a
+// non-finite loss.
 TrainReport Train(const TrainingScene& scene,
                   const TrainOptions& options,
                   const TrainControl& control);

@@ -79,6 +79,35 @@ TEST_F(TrainCli, ShortRunWritesOutputsAndResumeGivesTheSameModel) {
   EXPECT_THAT(r2.out, HasSubstr("(10 this run)"));
   EXPECT_EQ(ReadBytes(run / "model.ply"), ReadBytes(tmp_ / "resumed/model.ply"));
   EXPECT_EQ(ReadBytes(run / "cameras.json"), ReadBytes(tmp_ / "resumed/cameras.json"));
+
+  // --resume alone trains with the checkpoint's options (the shadows from 10, not the
+  // preset's 500), says so, and gives the same model.
+  const CommandResult r3 = RunEogs({"train",
+                                    scene_,
+                                    "-o",
+                                    (tmp_ / "resumed_bare").string(),
+                                    "--iterations",
+                                    "30",
+                                    "--threads",
+                                    "2",
+                                    "--resume",
+                                    run.string()});
+  ASSERT_EQ(r3.exit_code, 0) << r3.err;
+  EXPECT_THAT(r3.out, HasSubstr("effective options (resumed from " + run.string() + "): {"));
+  EXPECT_THAT(r3.out, HasSubstr("\"shadow_start_iteration\":10"));
+  EXPECT_EQ(ReadBytes(run / "model.ply"), ReadBytes(tmp_ / "resumed_bare/model.ply"));
+
+  // An option the checkpoint was not trained with is refused: the scene would be loaded for
+  // another training (here 3-PAN targets under a model trained on RGB).
+  std::vector<std::string> changed = resume;
+  changed[3] = (tmp_ / "resumed_3pan").string();
+  changed.insert(changed.end(), {"--mode", "3pan"});
+  const CommandResult r4 = RunEogs(changed);
+  EXPECT_EQ(r4.exit_code, 2);
+  EXPECT_THAT(r4.err,
+              HasSubstr("train.mode (\"3pan\" here, \"rgb\" in the checkpoint); drop those "
+                        "options"));
+  EXPECT_FALSE(fs::exists(tmp_ / "resumed_3pan/model.ply"));
 }
 
 TEST_F(TrainCli, EogsppPresetPrintsItsOptionsAndReportsTheStop) {

@@ -222,6 +222,42 @@ TEST(Trainer, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(lines, 30);
 }
 
+TEST(Trainer, ResumeKeepsTheCheckpointsOptionsAndRefusesOthers) {
+  test::TempDir full, resumed;
+  TrainOptions o = ShortOptions(12);
+  o.checkpoint_every = 6;
+  o.lr_opacity = 0.04;
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl c1;
+  c1.run_dir = full.path().string();
+  Train(scene, o, c1);
+  // The stored options, with the three a resume may change taken from the request.
+  TrainOptions request = ShortOptions(20);
+  request.lr_opacity = 0.05;
+  request.threads = 1;
+  request.checkpoint_every = 0;
+  const TrainOptions effective = ResumedTrainOptions(full.path().string(), request);
+  EXPECT_EQ(effective.lr_opacity, 0.04);
+  EXPECT_EQ(effective.iterations, 20);
+  EXPECT_EQ(effective.threads, 1);
+  EXPECT_EQ(effective.checkpoint_every, 0);
+  EXPECT_EQ(ResumeConflicts(effective, o), std::vector<std::string>{});
+  EXPECT_EQ(ResumeConflicts(request, o), std::vector<std::string>{"lr_opacity"});
+  // Train refuses options that are not the checkpoint's, naming the first that differs.
+  TrainControl c2;
+  c2.run_dir = resumed.path().string();
+  c2.resume_from = full.path().string();
+  try {
+    Train(scene, request, c2);
+    ADD_FAILURE() << "resumed with other options";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'train.lr_opacity' is 0.05 here but 0.04"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(Train(scene, effective, c2).iterations, 20);
+}
+
 TEST(Checkpoint, RejectsOtherScenesAndForeignFiles) {
   test::TempDir dir;
   TrainOptions o = ShortOptions(1);
@@ -243,6 +279,10 @@ TEST(Checkpoint, RejectsOtherScenesAndForeignFiles) {
   }
   std::ofstream(dir / "bad.bin") << "not a checkpoint";
   EXPECT_THROW(LoadCheckpoint((dir / "bad.bin").string(), scene, &loaded), InputError);
+  EXPECT_THROW(ReadCheckpointOptions((dir / "bad.bin").string()), InputError);
+  EXPECT_THROW(ReadCheckpointOptions((dir / "missing.bin").string()), InputError);
+  // The header alone gives the options back.
+  EXPECT_EQ(TrainOptionsJson(ReadCheckpointOptions(path)), TrainOptionsJson(o));
 }
 
 TEST(TrainedRun, PlyRoundTripAndLoad) {

@@ -18,7 +18,8 @@ mkdir -p "$out"
   -o "$out/scene.json" --overwrite --progress
 
 # 2. Training (EOGS preset; checkpoints every 500 iterations so that an interrupted run
-#    resumes with: eogs train "$out/scene.json" -o "$out/run" --resume "$out/run" ...).
+#    resumes with: eogs train "$out/scene.json" -o "$out/run" --resume "$out/run", which
+#    keeps the run's options).
 "$eogs" train "$out/scene.json" -o "$out/run" --preset eogs --mode rgb --seed 1337 \
   --checkpoint-every 500 --progress
 

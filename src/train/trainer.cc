@@ -729,13 +729,22 @@ TrainReport RunIterations(const TrainingScene& scene,
   return report;
 }
 
+namespace {
+
+// `stored` with the three options a resume may change taken from `requested`.
+TrainOptions WithResumeOverrides(TrainOptions stored, const TrainOptions& requested) {
+  stored.iterations = requested.iterations;
+  stored.checkpoint_every = requested.checkpoint_every;
+  stored.threads = requested.threads;
+  return stored;
+}
+
+}  // namespace
+
 TrainOptions ResumedTrainOptions(const std::string& resume_dir, const TrainOptions& requested) {
-  TrainOptions o =
-      ReadCheckpointOptions((std::filesystem::path(resume_dir) / "checkpoint.bin").string());
-  o.iterations = requested.iterations;
-  o.checkpoint_every = requested.checkpoint_every;
-  o.threads = requested.threads;
-  return o;
+  return WithResumeOverrides(
+      ReadCheckpointOptions((std::filesystem::path(resume_dir) / "checkpoint.bin").string()),
+      requested);
 }
 
 std::vector<std::string> ResumeConflicts(const TrainOptions& a, const TrainOptions& b) {
@@ -770,7 +779,7 @@ TrainReport Train(const TrainingScene& scene,
                         " in the checkpoint (" + std::to_string(conflicts.size()) +
                         " option(s) differ) [" + path + "]");
     }
-    effective = ResumedTrainOptions(control.resume_from, options);
+    effective = WithResumeOverrides(stored, options);
     effective.Check();
     if (state.iteration >= effective.iterations)
       throw ConfigError("train: the checkpoint is at iteration " + std::to_string(state.iteration) +

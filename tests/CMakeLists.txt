@@ -61,6 +61,7 @@ eogs_add_test(MODULE train
     unit/train/adam_test.cc
     unit/train/appearance_test.cc
     unit/train/banded_scatter_test.cc
+    unit/train/densification_test.cc
     unit/train/early_stopping_test.cc
     unit/train/eogspp_training_test.cc
     unit/train/flow_pointing_test.cc

@@ -1100,7 +1100,8 @@ void RasterizeBackward(const GaussianModel& model,
                        const RenderState& state,
                        const RenderOutputGrads& output_grads,
                        GaussianGrads* grads,
-                       CameraGrads* camera_grads) {
+                       CameraGrads* camera_grads,
+                       ScreenGradientStats* screen_stats) {
   EOGS_CHECK(grads != nullptr);
   const RenderState::Impl& st = state.impl();
   const std::size_t n = model.size();
@@ -1113,6 +1114,9 @@ void RasterizeBackward(const GaussianModel& model,
   EOGS_CHECK(grads->size() == n && grads->feature_dim == feature_dim &&
              grads->dL_dmeans.size() == 3 * n && grads->dL_dfeatures.size() == n * feature_dim)
       << "gradient buffers must be shaped like the model";
+  EOGS_CHECK(screen_stats == nullptr ||
+             (screen_stats->norm_sum.size() == n && screen_stats->count.size() == n))
+      << "screen gradient statistics must be sized like the model";
   auto plane_or_null = [&](const util::ImageF& image, int channels, int c) -> const float* {
     if (image.empty()) return nullptr;
     EOGS_CHECK(image.channels() == channels && image.height() == st.height &&
@@ -1200,6 +1204,10 @@ void RasterizeBackward(const GaussianModel& model,
             static_cast<float>(sum[kSlotChannels + c] * kColourPerFeature);
       }
       chunk_db[chunk] += Eigen::Vector2d(dL_du, dL_dv);
+      if (screen_stats != nullptr) {
+        screen_stats->norm_sum[g] += std::hypot(dL_du, dL_dv);
+        ++screen_stats->count[g];
+      }
     }
   });
   if (camera_grads != nullptr) {

@@ -83,6 +83,15 @@ struct CameraGrads {
   Eigen::Vector2d dL_db_uv = Eigen::Vector2d::Zero();
 };
 
+// Per-Gaussian statistics of the screen-space mean gradient, for 3DGS-style densification
+// (train/densification.h): a backward given this adds, for every Gaussian that received a
+// gradient in that render, |dL/d(u, v)| of its 2D mean (normalised image units, the 3DGS NDC
+// "viewspace" gradient) to norm_sum[g] and 1 to count[g]. Both are sized like the model.
+struct ScreenGradientStats {
+  std::vector<double> norm_sum;
+  std::vector<std::int32_t> count;
+};
+
 // What the forward keeps for the backward: projected Gaussians, per-tile sorted lists, and per
 // pixel the final transmittance and the length of its composited prefix. Reuse one object
 // across calls to avoid reallocation; it is valid for the model, camera and settings of the
@@ -121,14 +130,16 @@ void RasterizeForward(const GaussianModel& model,
 
 // Backward of the RasterizeForward call that filled `state` (same model, camera, settings).
 // Adds dL/d(parameters) into *grads (shaped like the model, e.g. GaussianGrads::ZerosLike)
-// and dL/d(b_u, b_v) into *camera_grads (may be null). Deterministic: the result does not
-// depend on the number of threads.
+// and dL/d(b_u, b_v) into *camera_grads (may be null), and accumulates *screen_stats (may be
+// null; sized like the model). Deterministic: the result does not depend on the number of
+// threads.
 void RasterizeBackward(const GaussianModel& model,
                        const camera::AffineCamera& camera,
                        const RenderSettings& settings,
                        const RenderState& state,
                        const RenderOutputGrads& output_grads,
                        GaussianGrads* grads,
-                       CameraGrads* camera_grads);
+                       CameraGrads* camera_grads,
+                       ScreenGradientStats* screen_stats = nullptr);
 
 }  // namespace eogs::splat

@@ -3,6 +3,7 @@ eogs_add_module(NAME train
     adam.cc
     appearance.cc
     checkpoint.cc
+    densification.cc
     early_stopping.cc
     initialization.cc
     losses.cc

@@ -151,6 +151,9 @@ void SaveCheckpoint(const TrainState& state,
               {"view_stack", state.view_stack},
               {"view_names", names},
               {"eogspp_state", ExtraStateJson(state)}};
+  // Densification's screen-gradient statistics, only while they are collected.
+  const bool has_screen_gradients = !state.screen_gradients.count.empty();
+  if (has_screen_gradients) header["screen_gradients"] = true;
   const std::string header_text = header.dump();
   std::string out(kMagic, sizeof(kMagic));
   Put(&out, kVersion);
@@ -174,6 +177,10 @@ void SaveCheckpoint(const TrainState& state,
       PutVector(&out, adam->second_moment());
       Put<std::int64_t>(&out, adam->step());
     }
+  }
+  if (has_screen_gradients) {
+    PutVector(&out, state.screen_gradients.norm_sum);
+    PutVector(&out, state.screen_gradients.count);
   }
   util::WriteFileAtomically(path, out);
 }
@@ -270,6 +277,13 @@ TrainOptions LoadCheckpoint(const std::string& path,
       adam.Restore(std::move(first), std::move(second), r.Get<std::int64_t>());
       adams->push_back(std::move(adam));
     }
+  }
+  if (header.value("screen_gradients", false)) {
+    s.screen_gradients.norm_sum = r.GetVector<double>();
+    s.screen_gradients.count = r.GetVector<std::int32_t>();
+    if (s.screen_gradients.norm_sum.size() != m.size() ||
+        s.screen_gradients.count.size() != m.size())
+      r.Truncated();
   }
   try {
     m.CheckShapes();

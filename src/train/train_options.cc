@@ -54,6 +54,11 @@ const std::vector<Field>& Fields() {
       {"prune_translucent_below", &TrainOptions::prune_translucent_below},
       {"prune_translucent_after", &TrainOptions::prune_translucent_after},
       {"prune_translucent_after_reset", &TrainOptions::prune_translucent_after_reset},
+      {"densify_until_iteration", &TrainOptions::densify_until_iteration},
+      {"densify_from_iteration", &TrainOptions::densify_from_iteration},
+      {"densify_every", &TrainOptions::densify_every},
+      {"densify_grad_threshold", &TrainOptions::densify_grad_threshold},
+      {"densify_percent_dense", &TrainOptions::densify_percent_dense},
       {"lr_camera", &TrainOptions::lr_camera},
       {"camera_adam_eps", &TrainOptions::camera_adam_eps},
       {"in_shadow_init", &TrainOptions::in_shadow_init},
@@ -216,6 +221,20 @@ void TrainOptions::Check(const std::string& source) const {
           "prune_translucent_after_reset",
           ">= 0",
           prune_translucent_after_reset,
+          s);
+  Require(
+      densify_until_iteration >= 0, "densify_until_iteration", ">= 0", densify_until_iteration, s);
+  Require(densify_from_iteration >= 0, "densify_from_iteration", ">= 0", densify_from_iteration, s);
+  Require(densify_every >= 1, "densify_every", ">= 1", densify_every, s);
+  Require(densify_grad_threshold > 0 && std::isfinite(densify_grad_threshold),
+          "densify_grad_threshold",
+          "> 0",
+          densify_grad_threshold,
+          s);
+  Require(densify_percent_dense > 0 && std::isfinite(densify_percent_dense),
+          "densify_percent_dense",
+          "> 0",
+          densify_percent_dense,
           s);
   Require(
       in_shadow_init >= 0 && in_shadow_init <= 1, "in_shadow_init", "in [0, 1]", in_shadow_init, s);

@@ -70,6 +70,17 @@ struct TrainOptions {
   double prune_translucent_below = 0.2;     // opacity, [0, 1); 0 = off (the reference)
   int prune_translucent_after = 300;        // iterations, >= 0
   int prune_translucent_after_reset = 300;  // iterations after a reset, >= 0
+  // Densification (train/densification.h; METHOD §5.3's clone/split path, disabled in the
+  // reference): every densify_every iterations in (densify_from_iteration,
+  // densify_until_iteration], clone or split the Gaussians whose mean screen-space gradient of
+  // the main render reaches densify_grad_threshold (normalised image units); clone when the
+  // largest scale is at most densify_percent_dense × the spatial learning-rate scale.
+  // densify_until_iteration = 0: never (the reference).
+  int densify_until_iteration = 0;       // >= 0
+  int densify_from_iteration = 500;      // >= 0
+  int densify_every = 100;               // >= 1
+  double densify_grad_threshold = 2e-6;  // > 0
+  double densify_percent_dense = 0.01;   // > 0
 
   // ---- camera optimiser (METHOD §2.3–2.4), Adam over colour correction and γ ----
   double lr_camera = 0.01;

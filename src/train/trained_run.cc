@@ -242,6 +242,7 @@ void WriteTrainedRun(const TrainingScene& scene,
   out["peak_rss_bytes"] = report.peak_rss_bytes;
   out["num_gaussians_initial"] = report.num_initial;
   out["num_gaussians_final"] = report.num_final;
+  out["densified"] = {{"cloned", report.num_cloned}, {"split", report.num_split}};
   out["photometric_first_10pct"] = report.photometric_first;
   out["photometric_last_10pct"] = report.photometric_last;
   Json& stop = out["stop"];

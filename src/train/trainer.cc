@@ -4,6 +4,7 @@
 #include "flow/image_shift.h"
 #include "splat/rasterizer.h"
 #include "train/checkpoint.h"
+#include "train/densification.h"
 #include "train/initialization.h"
 #include "train/losses.h"
 #include "train/trained_run.h"
@@ -142,6 +143,18 @@ void Prune(double threshold, TrainState* state) {
     CompactRows(keep, stride, &GroupParams(m, group));
     state->gaussian_adam[g].Compact(keep, stride);
   }
+  if (!state->screen_gradients.count.empty())
+    CompactScreenGradientStats(keep, &state->screen_gradients);
+}
+
+// Whether iteration `it` collects the main render's screen gradients, and whether it ends
+// with a densification (after the step and pruning, before an opacity reset).
+bool CollectsScreenGradients(const TrainOptions& o, int it) {
+  return it <= o.densify_until_iteration;
+}
+bool IsDensifyIteration(const TrainOptions& o, int it) {
+  return it <= o.densify_until_iteration && it > o.densify_from_iteration &&
+         it % o.densify_every == 0;
 }
 
 void CheckFinite(const LossTerms& terms, int iteration, const TrainOptions& options) {
@@ -598,13 +611,17 @@ TrainReport RunIterations(const TrainingScene& scene,
     t0 = Clock::now();
     // learn-wv: dL/d(offset) = main + perturbed (b is shared) + sun / f (sun b = b / f; the
     // window's b is b·(full size / window size) + const, camera::CropRaster).
+    const bool collect = CollectsScreenGradients(options, it);
+    if (collect && state->screen_gradients.count.size() != model.size())
+      state->screen_gradients = ZeroScreenGradientStats(model.size());
     splat::RasterizeBackward(model,
                              view_camera,
                              settings,
                              main_state,
                              main_grads,
                              &grads,
-                             learn_wv ? &main_camera_grads : nullptr);
+                             learn_wv ? &main_camera_grads : nullptr,
+                             collect ? &state->screen_gradients : nullptr);
     t.main_backward = MsSince(t0);
     if (shadows) {
       t0 = Clock::now();
@@ -657,6 +674,15 @@ TrainReport RunIterations(const TrainingScene& scene,
       }
     }
     Prune(PruneLogit(options, it), state);
+    if (!last && IsDensifyIteration(options, it)) {
+      const DensifyCounts added = Densify(
+          {options.densify_grad_threshold, options.densify_percent_dense * state->spatial_lr_scale},
+          &state->screen_gradients,
+          state);
+      report.num_cloned += added.cloned;
+      report.num_split += added.split;
+    }
+    if (!CollectsScreenGradients(options, it + 1)) state->screen_gradients = {};
     if (!last && IsOpacityResetIteration(options, it))
       ResetOpacity(options.opacity_reset_value, state);
     t.optimizer = MsSince(t0);

@@ -28,6 +28,7 @@
 #pragma once
 
 #include "splat/gaussian_model.h"
+#include "splat/rasterizer.h"
 #include "train/adam.h"
 #include "train/appearance.h"
 #include "train/early_stopping.h"
@@ -76,6 +77,9 @@ struct TrainState {
   std::vector<ViewFlowShift> flow_shifts;             // per view
   std::vector<std::array<double, 2>> camera_offsets;  // per view: learn-wv (b_u, b_v), normalised
   std::vector<AdamState<double>> camera_offset_adam;  // per view
+  // Densification: main-render screen gradients since the last densification (sized like
+  // the model while densification is on, empty otherwise).
+  splat::ScreenGradientStats screen_gradients;
 };
 
 // Loss terms of one iteration (0 when inactive).
@@ -116,6 +120,8 @@ struct TrainReport {
   std::int64_t peak_rss_bytes = 0;
   std::uint64_t num_initial = 0;
   std::uint64_t num_final = 0;
+  std::uint64_t num_cloned = 0;  // densification, this run
+  std::uint64_t num_split = 0;
   LossTerms final_losses;
   // Mean photometric loss over the first and the last 10% of this run's iterations.
   double photometric_first = 0;

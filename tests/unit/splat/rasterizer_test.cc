@@ -403,6 +403,40 @@ TEST(AltitudeOnly, SameAltitudeOpacityAndGradientsAsTheFullRender) {
   }
 }
 
+// The densification statistics: one Gaussian in view gets |dL/d(u, v)| of its 2D mean, which
+// is then the whole camera-offset gradient; one far outside the raster gets no visit.
+TEST(ScreenGradientStats, AccumulateTheMeanGradientNormPerVisitedGaussian) {
+  const int w = 16, h = 16;
+  const double px_per_unit = 8.0;
+  const camera::AffineCamera cam = TestCamera(w, h, px_per_unit);
+  GaussianModel model = RandomScene(2, 3, 7, cam, px_per_unit, 1.5, 3.0);
+  for (int a = 0; a < 2; ++a) model.means[a] = 0.1f;  // in view
+  model.means[3] = 100.0f;                            // far outside
+  const RenderSettings settings = Settings(3, RasterKernel::kVectorized, 8, true);
+  const LossWeights lw = RandomWeights(3, h, w, 11);
+  RenderState state;
+  RasterizeForward(model, cam, settings, &state);
+  GaussianGrads grads = GaussianGrads::ZerosLike(model);
+  CameraGrads cam_grads;
+  ScreenGradientStats stats{{0.5, 0.0}, {3, 0}};  // accumulates onto what is there
+  for (int pass = 0; pass < 2; ++pass) {
+    RasterizeBackward(model,
+                      cam,
+                      settings,
+                      state,
+                      {lw.w_features, lw.w_altitude, lw.w_opacity},
+                      &grads,
+                      pass == 0 ? &cam_grads : nullptr,
+                      &stats);
+  }
+  const double norm = cam_grads.dL_db_uv.norm();
+  ASSERT_GT(norm, 0.0);
+  EXPECT_NEAR(stats.norm_sum[0], 0.5 + 2 * norm, 1e-9 * norm);
+  EXPECT_EQ(stats.count[0], 5);
+  EXPECT_EQ(stats.norm_sum[1], 0.0);
+  EXPECT_EQ(stats.count[1], 0);
+}
+
 TEST(CropRaster, RendersTheWindowOfTheFullRaster) {
   // The sun render covers only the window the shadow lookup reads (train/appearance.h): a
   // render through camera::CropRaster must equal that window of the full render.

@@ -222,6 +222,33 @@ TEST(Trainer, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(lines, 30);
 }
 
+// Densification grows the model, is reported, and a resume between two densifications (the
+// screen-gradient statistics in the checkpoint) gives the uninterrupted run's bytes.
+TEST(Trainer, DensificationGrowsTheModelAndResumesExactly) {
+  test::TempDir plain, full, resumed;
+  TrainOptions o = ShortOptions(30);
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl c0;
+  c0.run_dir = plain.path().string();
+  const TrainReport without = Train(scene, o, c0);
+  o.densify_from_iteration = 5;
+  o.densify_every = 10;
+  o.densify_until_iteration = 25;
+  o.densify_grad_threshold = 1e-9;  // every visible Gaussian, to exercise both branches
+  o.checkpoint_every = 15;          // between the densifications at 10 and 20
+  TrainControl c1;
+  c1.run_dir = full.path().string();
+  const TrainReport with = Train(scene, o, c1);
+  EXPECT_GT(with.num_cloned + with.num_split, 0u);
+  EXPECT_GT(with.num_final, without.num_final);
+  TrainControl c2;
+  c2.run_dir = resumed.path().string();
+  c2.resume_from = full.path().string();
+  const TrainReport r = Train(scene, o, c2);
+  EXPECT_EQ(r.start_iteration, 15);
+  EXPECT_EQ(ReadBytes(full / "model.ply"), ReadBytes(resumed / "model.ply"));
+}
+
 TEST(Trainer, ResumeKeepsTheCheckpointsOptionsAndRefusesOthers) {
   test::TempDir full, resumed;
   TrainOptions o = ShortOptions(12);

@@ -143,7 +143,10 @@ TEST(SynthDsm, ShortTrainingRecoversMostOfTheGeneratedRelief) {
 // The errors (`eogs run --preset eogspp`, 3000 iterations): roofs 1.8 m (step edges blurred,
 // edges low), the ground within 6 m of a building 1.9 m (too high where it lies in a cast
 // shadow: the roof-over-its-shadow failure seen on JAX_068), the marker's flat textureless
-// zone 3.2 m (a pit), the open ground 0.7 m. Run with --gtest_also_run_disabled_tests.
+// zone 3.2 m (a pit), the open ground 0.7 m. With 12 dates instead of 8 (`eogs run`, EOGS++
+// preset, dff8406): 1.06 m at 3000 iterations, 1.10 at 5000, against 1.20 with 8, but the flow
+// test below worsens (synth_flow_test.cc), so the scene keeps 8. Run with
+// --gtest_also_run_disabled_tests.
 TEST(SynthDsm, DISABLED_ShortTrainingRecoversTheGeneratedTruth) {
   const KnownAnswer k = TrainAndScore(3000);
   EXPECT_GT(k.completeness, 0.95);

@@ -147,6 +147,8 @@ TEST(SynthFlow, RecoversInjectedPointingErrors) {
 // same worst view (0.237 against DIS's 0.236 at 1500), and with `eogs prepare`'s tie-point
 // correction first (alone: RMS 0.113, worst 0.256 over the training views) the coarse step plus
 // the flow end at worst 0.261 / 0.257 px (DIS / ECC, scene frame, 1500) and 0.195 / 0.233 (3000).
+// More dates do not help: the same scene with 12 (10 training views) ends at worst 0.418 px
+// (RMS 0.131) at 1500 iterations and 0.370 (RMS 0.118) at 3000 (dff8406).
 TEST(SynthFlow, DISABLED_RecoversInjectedPointingErrorsWithinTheIssuesTolerance) {
   const FlowRecovery r = TrainWithInjectedPointingErrors(3000);
   EXPECT_LT(r.worst_px, 0.2);

@@ -609,11 +609,13 @@ TrainReport RunIterations(const TrainingScene& scene,
 
     // ---- backward through the renders ----
     t0 = Clock::now();
+    // Densification's statistics start empty and then follow every pruning and densification
+    // (RasterizeBackward checks their size).
+    const bool collect = CollectsScreenGradients(options, it);
+    if (collect && state->screen_gradients.count.empty())
+      state->screen_gradients = ZeroScreenGradientStats(model.size());
     // learn-wv: dL/d(offset) = main + perturbed (b is shared) + sun / f (sun b = b / f; the
     // window's b is b·(full size / window size) + const, camera::CropRaster).
-    const bool collect = CollectsScreenGradients(options, it);
-    if (collect && state->screen_gradients.count.size() != model.size())
-      state->screen_gradients = ZeroScreenGradientStats(model.size());
     splat::RasterizeBackward(model,
                              view_camera,
                              settings,

@@ -11,7 +11,8 @@
 // final render, estimated by flow/image_shift.h, warps the render in the photometric loss
 // only, with no gradient through Δ̄); learn-wv offsets (b_u, b_v) per view (§6.8) trained with
 // the rasterizer's camera-offset gradient of the main, perturbed and sun renders, all three
-// cameras built from the shifted camera.
+// cameras built from the shifted camera. Densification (train/densification.h, off by default)
+// clones and splits Gaussians by their main-render screen gradient after the step and pruning.
 //
 // Files written into the run folder (all atomically, except the append-only log):
 //   train_log.jsonl     one JSON object per iteration: iteration, view, loss terms, Gaussian

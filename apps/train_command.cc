@@ -59,26 +59,7 @@ class TrainCommand : public Command {
       // A resumed run trains with the options stored in its checkpoint; the command line may
       // change only --iterations, --checkpoint-every and --threads.
       const train::TrainOptions stored = train::ResumedTrainOptions(resume_, options);
-      {
-        const std::vector<std::string> conflicts =
-            train_args_.GivenAmong(train::ResumeConflicts(stored, options));
-        if (!conflicts.empty()) {
-          const nlohmann::json here = nlohmann::json::parse(train::TrainOptionsJson(options));
-          const nlohmann::json there = nlohmann::json::parse(train::TrainOptionsJson(stored));
-          std::string names;
-          for (const std::string& c : conflicts) {
-            names += (names.empty() ? "train." : ", train.") + c + " (" + here[c].dump() +
-                     " here, " + there[c].dump() + " in the checkpoint)";
-          }
-          throw ConfigError(
-              "train: --resume continues a run with the options it was trained "
-              "with, but the command line changes " +
-              names +
-              "; drop those options, or train a new run folder without --resume "
-              "[" +
-              resume_ + "/checkpoint.bin]");
-        }
-      }
+      RejectResumeConflicts(stored, options);
       options = stored;
       origin = "resumed from " + resume_;
     }
@@ -113,6 +94,27 @@ class TrainCommand : public Command {
   }
 
  private:
+  // Throws when the command line sets an option that the checkpoint's run was trained with
+  // differently (names each, with both values).
+  void RejectResumeConflicts(const train::TrainOptions& stored,
+                             const train::TrainOptions& given) const {
+    const std::vector<std::string> conflicts =
+        train_args_.GivenAmong(train::ResumeConflicts(stored, given));
+    if (conflicts.empty()) return;
+    const nlohmann::json here = nlohmann::json::parse(train::TrainOptionsJson(given));
+    const nlohmann::json there = nlohmann::json::parse(train::TrainOptionsJson(stored));
+    std::string names;
+    for (const std::string& c : conflicts) {
+      names += (names.empty() ? "train." : ", train.") + c + " (" + here[c].dump() + " here, " +
+               there[c].dump() + " in the checkpoint)";
+    }
+    throw ConfigError(
+        "train: --resume continues a run with the options it was trained with, but the command "
+        "line changes " +
+        names + "; drop those options, or train a new run folder without --resume [" + resume_ +
+        "/checkpoint.bin]");
+  }
+
   std::string scene_;
   std::string run_dir_;
   TrainArgs train_args_{"eogs"};

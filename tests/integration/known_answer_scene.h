@@ -9,9 +9,10 @@
 
 namespace eogs::test {
 
-// `eogs synth -o out` of a 96 m square at 0.5 m GSD, 8 dates, buildings up to 20 m over ~0.25 of
-// the square, seed 1, 2 threads; `extra` arguments are appended (e.g. a pointing error).
+// `eogs synth -o out` of a 96 m square at 0.5 m GSD, `dates` dates, buildings up to 20 m over
+// ~0.25 of the square, seed 1, 2 threads; `extra` arguments are appended (e.g. a pointing error).
 inline CommandResult MakeKnownAnswerScene(const std::filesystem::path& out,
+                                          int dates,
                                           const std::vector<std::string>& extra = {}) {
   std::vector<std::string> args = {"synth",
                                    "-o",
@@ -21,7 +22,7 @@ inline CommandResult MakeKnownAnswerScene(const std::filesystem::path& out,
                                    "--gsd",
                                    "0.5",
                                    "--views",
-                                   "8",
+                                   std::to_string(dates),
                                    "--max-building-height",
                                    "20",
                                    "--seed",

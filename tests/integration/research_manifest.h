@@ -1,8 +1,9 @@
-// Test helper (not product code: the height range comes from the truth DSM, a benchmark
-// shortcut until `eogs prepare` lands): the scene manifest of a folder in the research layout
-// (`<dir>/<rpc_folder>/*.json`, images beside or in `<dir>/images/`, `train.txt`/`test.txt`),
-// built with the camera library as the train helper's JAX manifest (tests/unit/train/
-// jax_manifest.cc), for any band count and bit depth; height range flagged "truth_benchmark".
+// Test helper (not product code: the height range comes from the truth DSM, the benchmark
+// shortcut the papers use, where `eogs prepare` estimates it from tie points): the scene
+// manifest of a folder in the research layout (`<dir>/<rpc_folder>/*.json`, images beside or in
+// `<dir>/images/`, `train.txt`/`test.txt`), built with the camera library as the train helper's
+// JAX manifest (tests/unit/train/jax_manifest.cc), for any band count and bit depth; height
+// range flagged "truth_benchmark".
 #pragma once
 
 #include "io/scene_manifest.h"

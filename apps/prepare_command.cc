@@ -52,9 +52,14 @@ class PrepareCommand : public Command {
     app.add_flag("--pointing-correction",
                  force_pointing_correction_,
                  "Estimate the pointing correction even for bundle-adjusted RPCs");
-    app.add_option("--height-margin",
-                   options_.height_range.margin_m,
-                   "Margin added to the tie-point height percentiles, metres")
+    app.add_option("--height-bottom-margin",
+                   options_.height_range.bottom_margin_m,
+                   "Metres below the low tie-point height percentile (the ground is densely "
+                   "sampled; box below it costs accuracy)")
+        ->capture_default_str();
+    app.add_option("--height-top-margin",
+                   options_.height_range.top_margin_min_m,
+                   "Least metres above the high tie-point height percentile")
         ->capture_default_str();
     app.add_option("--height-top-margin-fraction",
                    options_.height_range.top_margin_fraction,

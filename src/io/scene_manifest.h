@@ -76,7 +76,7 @@ struct HeightRange {
   double low_percentile = 0;
   double high_percentile = 0;
   double margin_m = 0;      // below the low percentile
-  double top_margin_m = 0;  // above the high percentile (>= margin_m)
+  double top_margin_m = 0;  // above the high percentile
 };
 
 struct SceneManifest {

@@ -28,10 +28,14 @@ void HeightRangeOptions::Check() const {
             << ", height_range.high_percentile=" << high_percentile << ")";
     throw ConfigError(message.str());
   }
-  if (!(margin_m >= 0) || !std::isfinite(margin_m)) {
-    std::ostringstream message;
-    message << "match: 'height_range.margin_m' must be a finite number >= 0, got " << margin_m;
-    throw ConfigError(message.str());
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"bottom_margin_m", bottom_margin_m},
+        {"top_margin_min_m", top_margin_min_m}}) {
+    if (!(value >= 0) || !std::isfinite(value)) {
+      std::ostringstream message;
+      message << "match: 'height_range." << name << "' must be a finite number >= 0, got " << value;
+      throw ConfigError(message.str());
+    }
   }
   if (!(top_margin_fraction >= 0) || !std::isfinite(top_margin_fraction)) {
     std::ostringstream message;
@@ -65,9 +69,9 @@ HeightRangeEstimate EstimateHeightRange(const std::vector<double>& heights_m,
   estimate.num_points = static_cast<int>(sorted.size());
   estimate.low_percentile_m = Percentile(sorted, options.low_percentile);
   estimate.high_percentile_m = Percentile(sorted, options.high_percentile);
-  estimate.min_m = estimate.low_percentile_m - options.margin_m;
+  estimate.min_m = estimate.low_percentile_m - options.bottom_margin_m;
   estimate.top_margin_m = std::max(
-      options.margin_m,
+      options.top_margin_min_m,
       options.top_margin_fraction * (estimate.high_percentile_m - estimate.low_percentile_m));
   estimate.max_m = estimate.high_percentile_m + estimate.top_margin_m;
   return estimate;

@@ -266,7 +266,7 @@ io::SceneManifest PrepareScene(const std::vector<std::string>& inputs,
       height_range.num_points = estimate.num_points;
       height_range.low_percentile = options.height_range.low_percentile;
       height_range.high_percentile = options.height_range.high_percentile;
-      height_range.margin_m = options.height_range.margin_m;
+      height_range.margin_m = options.height_range.bottom_margin_m;
       height_range.top_margin_m = estimate.top_margin_m;
     }
   }

@@ -95,7 +95,8 @@ json PrepareOptionsJson(const pipeline::PrepareOptions& o) {
   json doc = {{"split_dir", o.split_dir},
               {"rpc_json_dir", o.rpc_json_dir},
               {"pointing_correction", static_cast<int>(o.pointing_correction)},
-              {"height_margin_m", o.height_range.margin_m},
+              {"height_bottom_margin_m", o.height_range.bottom_margin_m},
+              {"height_top_margin_min_m", o.height_range.top_margin_min_m},
               {"height_top_margin_fraction", o.height_range.top_margin_fraction}};
   if (o.height_range_m) doc["height_range_m"] = {o.height_range_m->first, o.height_range_m->second};
   return doc;

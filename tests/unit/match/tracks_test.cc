@@ -40,15 +40,21 @@ TEST(EstimateHeightRange, PercentilesPlusMargin) {
   HeightRangeOptions options;
   options.low_percentile = 5;
   options.high_percentile = 95;
-  options.margin_m = 2;
+  options.bottom_margin_m = 0.5;
+  options.top_margin_min_m = 2;
   options.top_margin_fraction = 0;
-  const HeightRangeEstimate range = EstimateHeightRange(heights, options);
+  HeightRangeEstimate range = EstimateHeightRange(heights, options);
   EXPECT_DOUBLE_EQ(range.low_percentile_m, 5.0);
   EXPECT_DOUBLE_EQ(range.high_percentile_m, 95.0);
-  EXPECT_DOUBLE_EQ(range.min_m, 3.0);
+  EXPECT_DOUBLE_EQ(range.min_m, 4.5);
   EXPECT_DOUBLE_EQ(range.max_m, 97.0);
   EXPECT_DOUBLE_EQ(range.top_margin_m, 2.0);
   EXPECT_EQ(range.num_points, 101);
+  options.bottom_margin_m = -1;
+  EXPECT_THROW(EstimateHeightRange(heights, options), ConfigError);
+  options.bottom_margin_m = 0;
+  options.top_margin_min_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(EstimateHeightRange(heights, options), ConfigError);
 }
 
 // Above, the margin grows to a fraction of the sampled relief (p99 - p1) when that is larger.
@@ -56,12 +62,12 @@ TEST(EstimateHeightRange, TheTopMarginGrowsWithTheSampledRelief) {
   std::vector<double> heights;
   for (int i = 0; i <= 100; ++i)
     heights.push_back(-20.0 + 0.2 * i);  // -20..0 m: p1 -19.8, p99 -0.2
-  HeightRangeOptions options;            // margin 8 m, fraction 0.75
+  HeightRangeOptions options;            // 1 m below; above at least 8 m, fraction 0.75
   HeightRangeEstimate range = EstimateHeightRange(heights, options);
   EXPECT_NEAR(range.top_margin_m, 0.75 * 19.6, 1e-9);
   EXPECT_NEAR(range.max_m, -0.2 + 0.75 * 19.6, 1e-9);
-  EXPECT_NEAR(range.min_m, -19.8 - 8.0, 1e-9);  // below: the fixed margin
-  options.top_margin_fraction = 0.25;           // 4.9 m < 8 m: the fixed margin wins
+  EXPECT_NEAR(range.min_m, -19.8 - 1.0, 1e-9);  // below: the fixed margin
+  options.top_margin_fraction = 0.25;           // 4.9 m < 8 m: the least top margin wins
   range = EstimateHeightRange(heights, options);
   EXPECT_NEAR(range.max_m, -0.2 + 8.0, 1e-9);
   options.top_margin_fraction = -1;

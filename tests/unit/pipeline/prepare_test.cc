@@ -34,7 +34,7 @@ std::vector<std::string> JaxInputs(const std::string& folder, const std::string&
 }
 
 // LiDAR range of the tile (issue 2): the estimate must contain it and be at most 100 m wide (the
-// margin above grows with the sampled relief: measured -34.8 .. 59.0 m).
+// margin above grows with the sampled relief: measured -27.7 .. 59.2 m).
 constexpr double kLidarMinM = -26.3;
 constexpr double kLidarMaxM = 29.2;
 

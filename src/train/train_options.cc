@@ -90,6 +90,7 @@ const std::vector<Field>& Fields() {
       {"flow_reduction", &TrainOptions::flow_reduction},
       {"flow_frame", &TrainOptions::flow_frame},
       {"flow_max_shift_px", &TrainOptions::flow_max_shift_px},
+      {"flow_smoothing", &TrainOptions::flow_smoothing},
       {"flow_start_iteration", &TrainOptions::flow_start_iteration},
       {"learn_wv", &TrainOptions::learn_wv},
       {"learn_wv_start_iteration", &TrainOptions::learn_wv_start_iteration},
@@ -309,6 +310,11 @@ void TrainOptions::Check(const std::string& source) const {
           "'" + flow_frame + "'",
           s);
   Require(flow_max_shift_px > 0, "flow_max_shift_px", "> 0", flow_max_shift_px, s);
+  Require(flow_smoothing > 0 && flow_smoothing <= 1,
+          "flow_smoothing",
+          "in (0, 1]",
+          flow_smoothing,
+          s);
   Require(flow_start_iteration >= 0, "flow_start_iteration", ">= 0", flow_start_iteration, s);
   Require(learn_wv_start_iteration >= 0,
           "learn_wv_start_iteration",

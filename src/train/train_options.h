@@ -164,6 +164,14 @@ struct TrainOptions {
   // model rise 4 m on JAX_068's bundle-adjusted RPCs (one world translation explained all 8
   // views' 2–8.5 px shifts to 0.13 px RMS) and scored nadir/TSDF 1.86/1.99 m against 1.73/1.87.
   std::string flow_frame = "free";
+  // Temporal smoothing of each view's estimate over its visits, (0, 1]: an accepted estimate e
+  // moves the view's running estimate s by s ← s + flow_smoothing·(e − s) (the first accepted
+  // one, or the first after a rejected one, sets s = e), and s replaces e in the frame fix and the
+  // warp. 1 = the reference: every visit is warped by its own estimate. A view's pointing error
+  // is a constant while its per-visit estimate scatters (DIS medium on JAX_068's bundle-adjusted
+  // RPCs, EOGS++ preset: 0.6–0.8 px standard deviation per visit about per-view means below
+  // 0.5 px), so the reference jitters every warp by that scatter.
+  double flow_smoothing = 1.0;
 
   // ---- learn-wv (METHOD §6.8) ----
   // A learnable offset (b_u, b_v) per training view, added to its affine camera; trained with

@@ -517,15 +517,24 @@ TrainReport RunIterations(const TrainingScene& scene,
     // final(p + Δ̄); Δ̄ is a constant (no gradient), the image gets the warp's adjoint.
     bool warped = false;
     flow::ImageShift shift;
+    flow::ImageShift smoothed_estimate;  // the view's running estimate, before the frame fix
     util::ImageF shifted;
     if (flow_this_view) {
       const auto tf = Clock::now();
       shift = estimate;
       ViewFlowShift& stored = state->flow_shifts[v];
-      stored.estimate_dx_px = estimate.dx_px;
-      stored.estimate_dy_px = estimate.dy_px;
+      const bool smooth = estimate.accepted && stored.iteration != 0 && stored.accepted;
+      if (smooth) {  // flow_smoothing: the view's running estimate replaces this visit's
+        shift.dx_px = stored.estimate_dx_px +
+                      options.flow_smoothing * (estimate.dx_px - stored.estimate_dx_px);
+        shift.dy_px = stored.estimate_dy_px +
+                      options.flow_smoothing * (estimate.dy_px - stored.estimate_dy_px);
+      }
+      stored.estimate_dx_px = shift.dx_px;
+      stored.estimate_dy_px = shift.dy_px;
       stored.accepted = estimate.accepted;
       stored.iteration = it;
+      smoothed_estimate = shift;
       if (options.flow_frame == "mean" && estimate.accepted) {
         const Eigen::Vector2d mean = MeanAcceptedFlowEstimate(state->flow_shifts);
         shift.dx_px -= mean.x();
@@ -718,8 +727,11 @@ TrainReport RunIterations(const TrainingScene& scene,
     if (flow_this_view) {  // full-resolution pixels
       const double k = options.image_downsample;
       line["flow_shift_px"] = {k * shift.dx_px, k * shift.dy_px};
-      if (options.flow_frame == "mean" || options.flow_frame == "scene")
+      if (options.flow_frame == "mean" || options.flow_frame == "scene" ||
+          options.flow_smoothing < 1)
         line["flow_estimate_px"] = {k * estimate.dx_px, k * estimate.dy_px};
+      if (options.flow_smoothing < 1)
+        line["flow_smoothed_px"] = {k * smoothed_estimate.dx_px, k * smoothed_estimate.dy_px};
       line["flow_accepted"] = shift.accepted;
     }
     if (options.learn_wv) line["camera_offset_uv"] = state->camera_offsets[v];

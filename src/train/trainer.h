@@ -17,8 +17,9 @@
 // Files written into the run folder (all atomically, except the append-only log):
 //   train_log.jsonl     one JSON object per iteration: iteration, view, loss terms, Gaussian
 //                       count, time per phase in ms; with the flow, "flow_shift_px" [dx, dy]
-//                       and "flow_accepted" (flow_frame mean or scene: also the estimate
-//                       before the frame fix, "flow_estimate_px"); with learn-wv,
+//                       and "flow_accepted" (flow_frame mean or scene, or flow_smoothing
+//                       < 1: also this visit's estimate, "flow_estimate_px"; flow_smoothing
+//                       < 1: also the view's running estimate, "flow_smoothed_px"); with learn-wv,
 //                       "camera_offset_uv" [b_u, b_v]
 //   checkpoint.bin      every checkpoint_every iterations (train/checkpoint.h)
 //   model.ply           the final model, standard 3DGS PLY (train/trained_run.h)
@@ -53,13 +54,16 @@ enum GaussianGroup { kMeans = 0, kFeatures, kOpacity, kScaling, kRotation, kNumG
 std::vector<float>& GroupParams(splat::GaussianModel& m, GaussianGroup g);
 
 // The last flow shift of a view (METHOD §6): observation(p) ≈ render(p + Δ̄), Δ̄ = (dx, dy) the
-// shift applied (the estimate itself unless TrainOptions::flow_frame is "mean").
+// shift applied (the estimate itself unless TrainOptions::flow_frame fixes a frame or
+// TrainOptions::flow_smoothing averages the visits).
 struct ViewFlowShift {
   double dx_px = 0;
   double dy_px = 0;
-  bool accepted = false;                          // within the gate, so the warp was applied
-  int iteration = 0;                              // iteration of the estimate, 0 = never estimated
-  double estimate_dx_px = 0, estimate_dy_px = 0;  // the estimator's shift, before any frame fix
+  bool accepted = false;  // within the gate, so the warp was applied
+  int iteration = 0;      // iteration of the estimate, 0 = never estimated
+  // The view's estimate before any frame fix: the estimator's shift of that iteration, or with
+  // flow_smoothing < 1 the running estimate over the view's accepted visits.
+  double estimate_dx_px = 0, estimate_dy_px = 0;
 };
 
 // Everything that evolves during training; a checkpoint stores exactly this.

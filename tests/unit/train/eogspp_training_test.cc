@@ -270,11 +270,14 @@ TEST(FlowTraining, ShiftsOfReducedRastersAreWrittenInFullResolutionPixels) {
 
 // 40 iterations on the 3-view synthetic scene with DIS flow from iteration 20 and the given
 // flow_frame, written to `dir`; returns the scene.
-TrainingScene TrainWithFlowFrame(const std::string& frame, const std::filesystem::path& dir) {
+TrainingScene TrainWithFlowFrame(const std::string& frame,
+                                 const std::filesystem::path& dir,
+                                 double smoothing = 1.0) {
   TrainOptions o = ShortOptions(40);
   o.flow_estimator = "dis";
   o.flow_start_iteration = 20;
   o.flow_frame = frame;
+  o.flow_smoothing = smoothing;
   TrainingScene scene = testing::SyntheticScene(o, 64);
   TrainControl control;
   control.run_dir = dir.string();
@@ -300,6 +303,41 @@ TEST(FlowTraining, TheAnchorViewGetsNoShift) {
   const TrainedRun run = LoadTrainedRun(dir.path().string());
   EXPECT_EQ(run.flow_shifts[0].iteration, 0);  // never estimated
   EXPECT_GT(run.flow_shifts[1].iteration, 20);
+}
+
+// flow_smoothing 0.25 in the free frame: every accepted visit is warped by the view's running
+// estimate s ← s + 0.25·(e − s), s = e at the view's first accepted visit (replayed from the log).
+TEST(FlowTraining, SmoothingWarpsByEachViewsRunningEstimate) {
+  test::TempDir dir;
+  TrainWithFlowFrame("free", dir.path(), 0.25);
+  std::map<std::string, std::array<double, 2>> running;
+  int checked = 0, smoothed = 0;
+  for (const Json& line : ReadLog(dir / "train_log.jsonl")) {
+    if (!line.contains("flow_shift_px")) continue;
+    const std::string name = line["view"].get<std::string>();
+    ASSERT_TRUE(line.contains("flow_estimate_px")) << line.dump();
+    const auto estimate = line["flow_estimate_px"].get<std::array<double, 2>>();
+    const auto applied = line["flow_shift_px"].get<std::array<double, 2>>();
+    if (!line["flow_accepted"].get<bool>()) {
+      running.erase(name);
+      EXPECT_EQ(applied, estimate);
+      continue;
+    }
+    const auto previous = running.find(name);
+    std::array<double, 2> s = estimate;
+    if (previous != running.end()) {
+      for (int a = 0; a < 2; ++a) s[a] = previous->second[a] + 0.25 * (estimate[a] - previous->second[a]);
+      smoothed += std::abs(s[0] - estimate[0]) + std::abs(s[1] - estimate[1]) > 1e-6;
+    }
+    running[name] = s;
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_NEAR(applied[a], s[a], 1e-9);
+      EXPECT_NEAR(line["flow_smoothed_px"][a].get<double>(), s[a], 1e-9);
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20);
+  EXPECT_GT(smoothed, 10);  // the later visits are warped by something other than their estimate
 }
 
 // flow_frame "mean": every applied shift is the view's estimate minus the mean of the views'

@@ -135,6 +135,19 @@ TEST(TrainOptions, BooleanAndFlowOptionsParseAndCheck) {
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("'train.flow_dis_refinement_iterations' must be >= -1"));
   }
+  o = TrainOptions{};
+  ApplyTrainOverride("train.flow_smoothing=0.25", &o);
+  EXPECT_EQ(o.flow_smoothing, 0.25);
+  EXPECT_NO_THROW(o.Check());
+  for (const double bad : {0.0, 1.5}) {
+    o.flow_smoothing = bad;
+    try {
+      o.Check();
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("'train.flow_smoothing' must be in (0, 1]"));
+    }
+  }
 }
 
 TEST(TrainOptions, ErrorsNameTheKeyAndTheFile) {

@@ -340,6 +340,9 @@ TrainOptions PresetOptions(const std::string& name) {
   o.early_stop_check_every = 10;
   o.flow_estimator = "dis";
   o.flow_frame = "scene";
+  // The reference's per-visit warp oscillates (train_options.h); damped, the EOGS++ preset
+  // scored nadir/TSDF 1.07/1.11 m against 1.15/1.19 (JAX_068, 17 views, README).
+  o.flow_smoothing = 0.2;
   // With the resets 0.2, the EOGS default, scored worse (JAX_068, PAN-equivalent targets: nadir
   // 1.86 against 1.73 m; README).
   o.prune_translucent_below = 0.1;

@@ -167,10 +167,12 @@ struct TrainOptions {
   // Temporal smoothing of each view's estimate over its visits, (0, 1]: an accepted estimate e
   // moves the view's running estimate s by s ← s + flow_smoothing·(e − s) (the first accepted
   // one, or the first after a rejected one, sets s = e), and s replaces e in the frame fix and the
-  // warp. 1 = the reference: every visit is warped by its own estimate. A view's pointing error
-  // is a constant while its per-visit estimate scatters (DIS medium on JAX_068's bundle-adjusted
-  // RPCs, EOGS++ preset: 0.6–0.8 px standard deviation per visit about per-view means below
-  // 0.5 px), so the reference jitters every warp by that scatter.
+  // warp. 1 = the reference: every visit is warped by its own estimate. That is an undamped
+  // feedback loop (the model follows each warp, and the next estimate corrects for it): on
+  // JAX_068's 17 views (EOGS++ preset, bundle-adjusted RPCs, DIS medium) a view's successive
+  // estimates alternated in sign and grew to ±1 px (0.7–0.8 px standard deviation per view over
+  // iterations 2001–3000) and the photometric loss rose from 0.078 to 0.089 once the warp began;
+  // at 0.2 they scatter by 0.025 px and the loss keeps falling.
   double flow_smoothing = 1.0;
 
   // ---- learn-wv (METHOD §6.8) ----

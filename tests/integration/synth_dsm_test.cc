@@ -127,8 +127,9 @@ KnownAnswer TrainAndScore(int iterations) {
 
 // Issue 8's target: MAE <= 1.0 m and under a quarter of the flat plane's. The issue's 5 minutes on
 // 2 cores is printed, not asserted (timings belong in benchmarks): measured here (2 threads,
-// machine shared with a JAX_068 training) 0.815 m against the plane's 4.883 m (0.167), 11 253
-// Gaussians at the end, 241 s in all. What gets it there: the generator's default 12 dates (10
+// machine shared with a JAX_068 training) 0.806 m against the plane's 4.883 m (0.165), 11 293
+// Gaussians at the end, 204 s in all, with the preset's damped flow warp (0.815 m, 11 253
+// Gaussians, 241 s before it). What gets it there: the generator's default 12 dates (10
 // training views) instead of 8 and densification until iteration 2000 (`eogs run`, 3000
 // iterations, TSDF: EOGS preset 0.81 m with seed 1337 and 0.79 with seed 2, EOGS++ 0.82; with
 // 8 dates 1.02-1.10 m; with 12 and no densification 1.06 m; 8 and none 1.20-1.29 m). On JAX_068

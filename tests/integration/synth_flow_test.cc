@@ -125,8 +125,9 @@ FlowRecovery TrainWithInjectedPointingErrors(int iterations) {
   return r;
 }
 
-// Issue 8's target: every view within 0.2 px after the gauge. Measured here: RMS 0.087 px, worst
-// 0.164 px, the same on 1 and 2 threads (training seed 2: 0.096 / 0.164); without the flow the
+// Issue 8's target: every view within 0.2 px after the gauge. Measured here: RMS 0.085 px, worst
+// 0.167 px with the preset's damped warp (flow_smoothing 0.2; undamped RMS 0.087, worst 0.164,
+// the same on 1 and 2 threads; training seed 2: 0.096 / 0.164); without the flow the
 // errors leave 0.629 px RMS after the gauge. Densification and the preset's scene frame (the
 // model cannot slide) both count: without densification the scene frame ends at worst 0.201 px
 // (RMS 0.082); with it the "mean" frame at 0.193 (0.190 at 4500 iterations, the views' shifts

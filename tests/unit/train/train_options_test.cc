@@ -85,6 +85,8 @@ TEST(TrainOptions, PresetsAreTheEogsDefaultsAndEogspp) {
   EXPECT_EQ(pp.flow_reduction, "median");
   EXPECT_EQ(pp.flow_start_iteration, 1500);
   EXPECT_EQ(pp.flow_frame, "scene");
+  EXPECT_DOUBLE_EQ(pp.flow_smoothing, 0.2);
+  EXPECT_DOUBLE_EQ(TrainOptions{}.flow_smoothing, 1.0);
   EXPECT_DOUBLE_EQ(pp.prune_translucent_below, 0.1);
   EXPECT_DOUBLE_EQ(TrainOptions{}.prune_translucent_below, 0.2);
   EXPECT_FALSE(pp.learn_wv);

@@ -326,7 +326,8 @@ TEST(FlowTraining, SmoothingWarpsByEachViewsRunningEstimate) {
     const auto previous = running.find(name);
     std::array<double, 2> s = estimate;
     if (previous != running.end()) {
-      for (int a = 0; a < 2; ++a) s[a] = previous->second[a] + 0.25 * (estimate[a] - previous->second[a]);
+      for (int a = 0; a < 2; ++a)
+        s[a] = previous->second[a] + 0.25 * (estimate[a] - previous->second[a]);
       smoothed += std::abs(s[0] - estimate[0]) + std::abs(s[1] - estimate[1]) > 1e-6;
     }
     running[name] = s;

@@ -336,6 +336,9 @@ TrainOptions PresetOptions(const std::string& name) {
   // (DESIGN §2): on JAX_068's pansharpened RGB the PAN-equivalent loses to them (README).
   o.pan_from_rgb = "bands";
   o.opacity_reset_interval = 3000;
+  // The paper's value, not the code's 0.01: on JAX_068 it scored better on 8 views (two seeds)
+  // and on 17 (nadir/TSDF 0.95/0.93 m against 1.07/1.11 at 0.01; README).
+  o.opacity_reset_value = 0.05;
   o.early_stop_patience = 600;
   o.early_stop_check_every = 10;
   o.flow_estimator = "dis";

@@ -117,7 +117,7 @@ struct TrainOptions {
   // and pruning: α ← min(α, opacity_reset_value) and the opacity group's Adam moments are
   // zeroed. 0 = never (EOGS); 3000 in EOGS++.
   int opacity_reset_interval = 0;
-  double opacity_reset_value = 0.01;  // (0, 1); the code's 0.01, the paper's text says 0.05
+  double opacity_reset_value = 0.01;  // (0, 1); the code's 0.01; the paper's 0.05 in EOGS++
   // One more reset, this many iterations after the shadows start (at shadow_start_iteration +
   // this, never the last iteration), so that the surface re-forms under the shadow model instead
   // of keeping what it grew to explain shadows without it. 0 = none (the reference).

@@ -78,7 +78,8 @@ TEST(TrainOptions, PresetsAreTheEogsDefaultsAndEogspp) {
   EXPECT_EQ(pp.mode, "3pan");
   EXPECT_EQ(pp.pan_from_rgb, "bands");
   EXPECT_EQ(pp.opacity_reset_interval, 3000);
-  EXPECT_DOUBLE_EQ(pp.opacity_reset_value, 0.01);
+  EXPECT_DOUBLE_EQ(pp.opacity_reset_value, 0.05);
+  EXPECT_DOUBLE_EQ(TrainOptions{}.opacity_reset_value, 0.01);
   EXPECT_EQ(pp.early_stop_patience * pp.early_stop_check_every, 6000);
   EXPECT_EQ(pp.flow_estimator, "dis");
   EXPECT_EQ(pp.flow_dis_preset, "medium");

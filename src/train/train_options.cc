@@ -337,7 +337,8 @@ TrainOptions PresetOptions(const std::string& name) {
   o.pan_from_rgb = "bands";
   o.opacity_reset_interval = 3000;
   // The paper's value, not the code's 0.01: on JAX_068 it scored better on 8 views (two seeds)
-  // and on 17 (nadir/TSDF 0.95/0.93 m against 1.07/1.11 at 0.01; README).
+  // and on 17 (nadir/TSDF 0.98/1.03 m at its early stop, 0.95/0.93 at iteration 11 000, against
+  // 1.07/1.11 for 0.01 at its early stop; README).
   o.opacity_reset_value = 0.05;
   o.early_stop_patience = 600;
   o.early_stop_check_every = 10;

@@ -9,9 +9,11 @@
 #include "match/pointing_correction.h"
 #include "match/tie_points.h"
 
+#include <Eigen/Cholesky>
 #include <gdal.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -87,12 +89,23 @@ TEST(JaxTiePoints, DISABLED_FeatureTypes) {
 namespace eogs::match {
 namespace {
 
-// Reference pointing correction of each raw RPC: the mean of (bundle-adjusted - raw) projections
-// over a 3D grid covering the LiDAR tile (11 x 11 x 5 points, -30..35 m).
-std::vector<Eigen::Vector2d> ReferenceCorrections(const JaxViews& raw, const JaxViews& adjusted) {
+// The LiDAR tile's corner (UTM 17N) and extent, from truth/JAX_068_DSM.txt.
+struct LidarTile {
+  double easting_m = 0, northing_m = 0, size_m = 0;
+};
+
+LidarTile ReadLidarTile() {
   std::ifstream tile_file(test::Jax068Dir() / "truth" / "JAX_068_DSM.txt");
   double easting = 0, northing = 0, size = 0, resolution = 0;
   tile_file >> easting >> northing >> size >> resolution;
+  return {easting, northing, size * resolution};
+}
+
+// Reference pointing correction of each raw RPC: the mean of (bundle-adjusted - raw) projections
+// over a 3D grid covering the LiDAR tile (11 x 11 x 5 points, -30..35 m). On JAX_068 the
+// difference is a translation: it varies by at most 0.01 px over the grid.
+std::vector<Eigen::Vector2d> ReferenceCorrections(const JaxViews& raw, const JaxViews& adjusted) {
+  const LidarTile tile = ReadLidarTile();
   const camera::UtmProjection utm(camera::UtmZone{17, true});
   std::vector<Eigen::Vector2d> corrections;
   for (std::size_t v = 0; v < raw.rpcs.size(); ++v) {
@@ -101,7 +114,7 @@ std::vector<Eigen::Vector2d> ReferenceCorrections(const JaxViews& raw, const Jax
     for (int i = 0; i <= 10; ++i) {
       for (int j = 0; j <= 10; ++j) {
         const Eigen::Vector2d lon_lat = utm.LonLatFromUtm(
-            {easting + size * resolution * i / 10.0, northing + size * resolution * j / 10.0});
+            {tile.easting_m + tile.size_m * i / 10.0, tile.northing_m + tile.size_m * j / 10.0});
         for (int k = 0; k <= 4; ++k) {
           const Eigen::Vector3d x(lon_lat.x(), lon_lat.y(), -30.0 + 65.0 * k / 4.0);
           sum += adjusted.rpcs[v].Project(x) - raw.rpcs[v].Project(x);
@@ -112,6 +125,38 @@ std::vector<Eigen::Vector2d> ReferenceCorrections(const JaxViews& raw, const Jax
     corrections.push_back(sum / count);
   }
   return corrections;
+}
+
+// The one shift by which two solutions of the tie-point problem may differ: a common translation
+// ΔX of the scene (its gauge), which moves view v by J_v·ΔX, J_v the view's RPC Jacobian in
+// pixels per metre (east, north, up) at the tile centre. Not one image-space shift for all views:
+// JAX_068's views are not all oriented alike (001 and 002 scan with their columns north and their
+// rows east, the other 17 with columns east and rows south), so a scene translation moves those two
+// along the other image axis. Returns J_v·ΔX per view, ΔX fitted to `differences` by least squares.
+std::vector<Eigen::Vector2d> CommonSceneShift(const JaxViews& raw,
+                                              const std::vector<Eigen::Vector2d>& differences,
+                                              double height_m,
+                                              Eigen::Vector3d* translation_m) {
+  const LidarTile tile = ReadLidarTile();
+  const camera::UtmProjection utm(camera::UtmZone{17, true});
+  const Eigen::Vector2d lon_lat = utm.LonLatFromUtm(
+      {tile.easting_m + tile.size_m / 2, tile.northing_m + tile.size_m / 2});
+  const Eigen::Vector3d center(lon_lat.x(), lon_lat.y(), height_m);
+  constexpr double kMetresPerDegree = 111320.0;
+  const Eigen::Vector3d degrees_per_metre(
+      1.0 / (kMetresPerDegree * std::cos(center.y() * M_PI / 180.0)), 1.0 / kMetresPerDegree, 1.0);
+  std::vector<Eigen::Matrix<double, 2, 3>> jacobians;
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (std::size_t v = 0; v < raw.rpcs.size(); ++v) {
+    jacobians.push_back(raw.rpcs[v].ProjectJacobian(center) * degrees_per_metre.asDiagonal());
+    normal += jacobians[v].transpose() * jacobians[v];
+    rhs += jacobians[v].transpose() * differences[v];
+  }
+  *translation_m = normal.ldlt().solve(rhs);
+  std::vector<Eigen::Vector2d> shifts;
+  for (const auto& jacobian : jacobians) shifts.push_back(jacobian * *translation_m);
+  return shifts;
 }
 
 TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
@@ -139,53 +184,60 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
       report.iterations,
       report.rms_before_px,
       report.rms_after_px);
-  const std::vector<Eigen::Vector2d> reference = ReferenceCorrections(raw, adjusted);
-  // KNOWN GAP (reported to the lead): the in-track stereo pair 001/002 (acquired 11 s apart)
-  // comes out ~2 px (rows) away from the bundle adjustment's solution while every other view,
-  // 016 included, agrees within 0.5 px. The pair is held to 2.5 px and left out of the common
-  // shift (the mean of ours - reference over the other views) until that is understood.
-  const auto in_track_pair = [](const std::string& name) {
-    return name == "JAX_068_001_RGB" || name == "JAX_068_002_RGB";
-  };
-  Eigen::Vector2d common = Eigen::Vector2d::Zero();
-  int num_common = 0;
-  for (std::size_t v = 0; v < reference.size(); ++v) {
-    if (in_track_pair(raw.names[v])) continue;
-    common += report.views[v].shift_px - reference[v];
-    ++num_common;
+  std::vector<double> heights;
+  for (std::size_t t = 0; t < report.tracks.lon_lat_h.size(); ++t) {
+    if (report.tracks.valid(t)) heights.push_back(report.tracks.lon_lat_h[t].z());
   }
-  common /= num_common;
-  std::printf("common shift (ours - reference): %+.3f %+.3f px\n", common.x(), common.y());
-  std::printf("%-16s %9s %9s %9s %9s %7s %7s %6s %6s\n",
+  ASSERT_FALSE(heights.empty());
+  std::vector<double> sorted_heights = heights;
+  std::nth_element(sorted_heights.begin(),
+                   sorted_heights.begin() + sorted_heights.size() / 2,
+                   sorted_heights.end());
+  const double median_height_m = sorted_heights[sorted_heights.size() / 2];
+
+  const std::vector<Eigen::Vector2d> reference = ReferenceCorrections(raw, adjusted);
+  std::vector<Eigen::Vector2d> differences;
+  for (std::size_t v = 0; v < reference.size(); ++v)
+    differences.push_back(report.views[v].shift_px - reference[v]);
+  Eigen::Vector3d translation_m;
+  const std::vector<Eigen::Vector2d> common =
+      CommonSceneShift(raw, differences, median_height_m, &translation_m);
+  std::printf("common scene translation (ours - reference): %+.3f E %+.3f N %+.3f U m\n",
+              translation_m.x(),
+              translation_m.y(),
+              translation_m.z());
+  std::printf("%-16s %9s %9s %9s %9s %7s %7s %7s %7s %6s %6s\n",
               "view",
               "ours_col",
               "ours_row",
               "ref_col",
               "ref_row",
+              "JdX_col",
+              "JdX_row",
               "d_col",
               "d_row",
               "rms",
               "obs");
-  std::vector<double> heights;
   for (std::size_t v = 0; v < reference.size(); ++v) {
     const ViewPointingCorrection& view = report.views[v];
-    const Eigen::Vector2d difference = view.shift_px - reference[v] - common;
-    std::printf("%-16s %+9.3f %+9.3f %+9.3f %+9.3f %+7.3f %+7.3f %6.3f %6d\n",
+    const Eigen::Vector2d difference = differences[v] - common[v];
+    std::printf("%-16s %+9.3f %+9.3f %+9.3f %+9.3f %+7.3f %+7.3f %+7.3f %+7.3f %6.3f %6d\n",
                 raw.names[v].c_str(),
                 view.shift_px.x(),
                 view.shift_px.y(),
                 reference[v].x(),
                 reference[v].y(),
+                common[v].x(),
+                common[v].y(),
                 difference.x(),
                 difference.y(),
                 view.residual_rms_px,
                 view.num_tie_points);
     EXPECT_TRUE(view.estimated) << raw.names[v];
-    EXPECT_LT(difference.norm(), in_track_pair(raw.names[v]) ? 2.5 : 0.5) << raw.names[v];
+    EXPECT_LT(difference.norm(), 0.5) << raw.names[v];  // issue 6: every view, 016 included
   }
-  for (std::size_t t = 0; t < report.tracks.lon_lat_h.size(); ++t) {
-    if (report.tracks.valid(t)) heights.push_back(report.tracks.lon_lat_h[t].z());
-  }
+  // The two solutions place the scene alike: a scene translation of decimetres, not metres.
+  EXPECT_LT(translation_m.norm(), 1.0);
   const HeightRangeEstimate range = EstimateHeightRange(heights);
   std::printf("height range %.2f .. %.2f m (percentiles %.2f .. %.2f, %d points)\n",
               range.min_m,

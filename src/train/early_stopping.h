@@ -31,6 +31,9 @@ class EarlyStopping {
   // when training must stop now.
   bool Check(int iteration);
 
+  // Whether the last check left `patience` or more checks without a new best.
+  bool exhausted() const { return state_.checks_without_best >= patience_; }
+
   const EarlyStoppingState& state() const { return state_; }
 
  private:

@@ -84,6 +84,7 @@ const std::vector<Field>& Fields() {
       {"opacity_reset_after_shadows", &TrainOptions::opacity_reset_after_shadows},
       {"early_stop_patience", &TrainOptions::early_stop_patience},
       {"early_stop_check_every", &TrainOptions::early_stop_check_every},
+      {"early_stop_at_cycle_end", &TrainOptions::early_stop_at_cycle_end},
       {"flow_estimator", &TrainOptions::flow_estimator},
       {"flow_dis_preset", &TrainOptions::flow_dis_preset},
       {"flow_dis_refinement_iterations", &TrainOptions::flow_dis_refinement_iterations},

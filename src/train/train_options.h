@@ -135,6 +135,12 @@ struct TrainOptions {
   // all: with seed 1337 the window 2731–2740 (view 003, the easiest, twice; 018, the hardest,
   // absent) stayed the best of every EOGS++ run, which therefore all stopped at 8740.
   int early_stop_check_every = 10;
+  // true (our addition; off by default): once the patience has run out, training goes on to the
+  // end of the opacity-reset cycle, the iteration before the next reset, and stops there, where
+  // the model has had the longest to recover from the last reset; a new best in the meantime
+  // resets the counter as usual and the run goes on. The reference stops at the check itself,
+  // wherever it falls in the cycle. No effect without opacity resets.
+  bool early_stop_at_cycle_end = false;
 
   // ---- optical-flow pointing correction (METHOD §6, estimator of the deviation table) ----
   std::string flow_estimator = "none";     // "none" (EOGS), "dis" (EOGS++), "phase_correlate"

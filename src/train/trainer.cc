@@ -251,6 +251,9 @@ std::string StopReason(const TrainOptions& o, const TrainReport& r, int num_view
     out << " did not improve on its best (" << r.best_check_photometric << " at iteration "
         << r.best_check_iteration << ") for " << o.early_stop_patience << " checks ("
         << o.early_stop_patience * window << " iterations)";
+    if (o.early_stop_at_cycle_end && o.opacity_reset_interval > 0)
+      out << ", then trained to the end of its opacity-reset cycle (iteration " << r.iterations
+          << ")";
   } else {
     out << "reached train.iterations (" << o.iterations << ")";
   }
@@ -611,8 +614,13 @@ TrainReport RunIterations(const TrainingScene& scene,
       const bool check = options.early_stop_check_every > 0
                              ? it % options.early_stop_check_every == 0
                              : state->view_stack.empty();
-      if (check) stop = early_stopping.Check(it);
+      if (check) early_stopping.Check(it);
       state->early_stopping = early_stopping.state();
+      // At the check that exhausts the patience, or (early_stop_at_cycle_end) at the last
+      // iteration before the next opacity reset while the patience stays exhausted.
+      stop = early_stopping.exhausted() &&
+             (!options.early_stop_at_cycle_end || options.opacity_reset_interval <= 0 ||
+              IsOpacityResetIteration(options, it + 1));
     }
     const bool last = stop || it == options.iterations;
 

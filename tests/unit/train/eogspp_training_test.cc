@@ -116,26 +116,34 @@ TEST(OpacityReset, CapsOpacityAndZeroesItsMomentsAfterTheStep) {
 }
 
 // METHOD §5.5 replayed on the logged photometric losses with checks every `window` iterations:
-// the first check at which `patience` checks in a row brought no strictly lower window mean
-// (0 if none up to the log's end), and the check that set the best.
+// the iteration at which training stops (0 if none up to the log's end), and the check that set
+// the best. `cycle` 0: the first check at which `patience` checks in a row brought no strictly
+// lower window mean; `cycle` > 0 (train.early_stop_at_cycle_end with resets every `cycle`): the
+// first iteration before a reset at which the counter stands at `patience` or more.
 struct ReplayedStop {
   int stop_iteration = 0, best_iteration = 0;
 };
 
-ReplayedStop ReplayEarlyStopping(const std::vector<Json>& log, int window, int patience) {
+ReplayedStop ReplayEarlyStopping(const std::vector<Json>& log,
+                                 int window,
+                                 int patience,
+                                 int cycle = 0) {
   ReplayedStop r;
   double best = std::numeric_limits<double>::infinity();
   int counter = 0;
-  for (int it = window; it <= static_cast<int>(log.size()) && !r.stop_iteration; it += window) {
-    double sum = 0;
-    for (int k = it - window; k < it; ++k) sum += log[k]["loss"]["photometric"].get<double>();
-    if (sum / window < best) {
-      best = sum / window;
-      r.best_iteration = it;
-      counter = 0;
-    } else if (++counter == patience) {
-      r.stop_iteration = it;
+  for (int it = 1; it <= static_cast<int>(log.size()) && !r.stop_iteration; ++it) {
+    if (it % window == 0) {
+      double sum = 0;
+      for (int k = it - window; k < it; ++k) sum += log[k]["loss"]["photometric"].get<double>();
+      if (sum / window < best) {
+        best = sum / window;
+        r.best_iteration = it;
+        counter = 0;
+      } else {
+        ++counter;
+      }
     }
+    if (counter >= patience && (cycle == 0 || (it + 1) % cycle == 0)) r.stop_iteration = it;
   }
   return r;
 }
@@ -168,6 +176,35 @@ TEST(EarlyStoppingTraining, StopsWithTinyPatienceAndReportsWhy) {
   EXPECT_THAT(report["stop"]["reason"].get<std::string>(), HasSubstr("early stopping"));
   // The final (not the best) parameters are written.
   EXPECT_TRUE(std::filesystem::exists(dir / "model.ply"));
+}
+
+// early_stop_at_cycle_end: the exhausted patience stops training only at the last iteration
+// before an opacity reset, later than the reference's rule would on the same losses.
+TEST(EarlyStoppingTraining, AtCycleEndStopsJustBeforeTheNextReset) {
+  test::TempDir dir;
+  TrainOptions o = ShortOptions(400);
+  o.early_stop_patience = 3;
+  o.early_stop_check_every = 2;
+  o.opacity_reset_interval = 25;
+  o.early_stop_at_cycle_end = true;
+  const TrainingScene scene = testing::SyntheticScene(o);
+  TrainControl control;
+  control.run_dir = dir.path().string();
+  const TrainReport r = Train(scene, o, control);
+  ASSERT_TRUE(r.early_stopped);
+  EXPECT_EQ((r.iterations + 1) % 25, 0) << r.iterations;
+  const std::vector<Json> log = ReadLog(dir / "train_log.jsonl");
+  ASSERT_EQ(static_cast<int>(log.size()), r.iterations);
+  const ReplayedStop expected = ReplayEarlyStopping(log, 2, 3, 25);
+  EXPECT_EQ(r.iterations, expected.stop_iteration);
+  EXPECT_EQ(r.best_check_iteration, expected.best_iteration);
+  // The reference's rule on the same losses stops earlier, at the check that exhausts the
+  // patience.
+  const ReplayedStop at_check = ReplayEarlyStopping(log, 2, 3);
+  ASSERT_GT(at_check.stop_iteration, 0);
+  EXPECT_LT(at_check.stop_iteration, r.iterations);  // 20 and 24 here
+  EXPECT_THAT(r.stop_reason, HasSubstr("end of its opacity-reset cycle (iteration " +
+                                       std::to_string(r.iterations) + ")"));
 }
 
 // early_stop_check_every = 0: a check at the end of every epoch, whose window holds each

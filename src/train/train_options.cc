@@ -343,6 +343,10 @@ TrainOptions PresetOptions(const std::string& name) {
   o.opacity_reset_value = 0.05;
   o.early_stop_patience = 600;
   o.early_stop_check_every = 10;
+  // The reference's stop lands wherever best + 6000 falls in the reset cycle; at the cycle's end
+  // the same JAX_068 17-view run scored nadir/TSDF 0.95/0.97 m (iteration 20 999) against
+  // 0.98/1.03 at the reference's stop 600 iterations after a reset (18 600; README).
+  o.early_stop_at_cycle_end = true;
   o.flow_estimator = "dis";
   o.flow_frame = "scene";
   // The reference's per-visit warp oscillates (train_options.h); damped, the EOGS++ preset

@@ -81,6 +81,8 @@ TEST(TrainOptions, PresetsAreTheEogsDefaultsAndEogspp) {
   EXPECT_DOUBLE_EQ(pp.opacity_reset_value, 0.05);
   EXPECT_DOUBLE_EQ(TrainOptions{}.opacity_reset_value, 0.01);
   EXPECT_EQ(pp.early_stop_patience * pp.early_stop_check_every, 6000);
+  EXPECT_TRUE(pp.early_stop_at_cycle_end);
+  EXPECT_FALSE(TrainOptions{}.early_stop_at_cycle_end);
   EXPECT_EQ(pp.flow_estimator, "dis");
   EXPECT_EQ(pp.flow_dis_preset, "medium");
   EXPECT_EQ(pp.flow_reduction, "median");

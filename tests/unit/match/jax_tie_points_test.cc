@@ -83,11 +83,10 @@ TEST(JaxTiePoints, DISABLED_FeatureTypes) {
   }
 }
 
-}  // namespace
-}  // namespace eogs::match
 
-namespace eogs::match {
-namespace {
+// JAX_068's ground height (m, ellipsoidal): where the gauge's RPC Jacobians are taken when no
+// triangulated height is at hand.
+constexpr double kJaxGroundHeightM = -25.0;
 
 // The LiDAR tile's corner (UTM 17N) and extent, from truth/JAX_068_DSM.txt.
 struct LidarTile {
@@ -132,9 +131,11 @@ std::vector<Eigen::Vector2d> ReferenceCorrections(const JaxViews& raw, const Jax
 // pixels per metre (east, north, up) at the tile centre. Not one image-space shift for all views:
 // JAX_068's views are not all oriented alike (001 and 002 scan with their columns north and their
 // rows east, the other 17 with columns east and rows south), so a scene translation moves those two
-// along the other image axis. Returns J_v·ΔX per view, ΔX fitted to `differences` by least squares.
+// along the other image axis. Returns J_v·ΔX per view, ΔX fitted to `differences` by least squares
+// over the views whose `fitted` is true.
 std::vector<Eigen::Vector2d> CommonSceneShift(const JaxViews& raw,
                                               const std::vector<Eigen::Vector2d>& differences,
+                                              const std::vector<bool>& fitted,
                                               double height_m,
                                               Eigen::Vector3d* translation_m) {
   const LidarTile tile = ReadLidarTile();
@@ -150,6 +151,7 @@ std::vector<Eigen::Vector2d> CommonSceneShift(const JaxViews& raw,
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (std::size_t v = 0; v < raw.rpcs.size(); ++v) {
     jacobians.push_back(raw.rpcs[v].ProjectJacobian(center) * degrees_per_metre.asDiagonal());
+    if (!fitted[v]) continue;
     normal += jacobians[v].transpose() * jacobians[v];
     rhs += jacobians[v].transpose() * differences[v];
   }
@@ -201,7 +203,11 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
     differences.push_back(report.views[v].shift_px - reference[v]);
   Eigen::Vector3d translation_m;
   const std::vector<Eigen::Vector2d> common =
-      CommonSceneShift(raw, differences, median_height_m, &translation_m);
+      CommonSceneShift(raw,
+                       differences,
+                       std::vector<bool>(raw.rpcs.size(), true),
+                       median_height_m,
+                       &translation_m);
   std::printf("common scene translation (ours - reference): %+.3f E %+.3f N %+.3f U m\n",
               translation_m.x(),
               translation_m.y(),
@@ -250,11 +256,6 @@ TEST(JaxTiePoints, PointingCorrectionMatchesBundleAdjustment) {
   EXPECT_LE(range.max_m - range.min_m, 100.0);
 }
 
-}  // namespace
-}  // namespace eogs::match
-
-namespace eogs::match {
-namespace {
 
 // A known pointing error put into one bundle-adjusted RPC through SAMP_OFF / LINE_OFF must come
 // back as the estimated correction of that view (relative to the unperturbed solution, the
@@ -281,21 +282,25 @@ TEST(JaxTiePoints, RecoversAKnownRpcOffset) {
   rpcs[kMoved] = &moved_rpc;
   const PointingCorrectionReport after = EstimatePointingCorrection(rpcs, tie_points);
 
-  Eigen::Vector2d others = Eigen::Vector2d::Zero();
+  // The gauge may move the solution by a scene translation: fitted on the unmoved views only.
+  std::vector<Eigen::Vector2d> changes;
+  std::vector<bool> unmoved;
   for (std::size_t v = 0; v < rpcs.size(); ++v) {
-    if (static_cast<int>(v) != kMoved) {
-      others += after.views[v].shift_px - before.views[v].shift_px;
-    }
+    changes.push_back(after.views[v].shift_px - before.views[v].shift_px);
+    unmoved.push_back(static_cast<int>(v) != kMoved);
   }
-  others /= static_cast<double>(rpcs.size() - 1);
-  const Eigen::Vector2d recovered =
-      after.views[kMoved].shift_px - before.views[kMoved].shift_px - others;
+  Eigen::Vector3d translation_m;
+  const std::vector<Eigen::Vector2d> gauge =
+      CommonSceneShift(jax, changes, unmoved, kJaxGroundHeightM, &translation_m);
+  const Eigen::Vector2d recovered = changes[kMoved] - gauge[kMoved];
   std::printf("recovered correction of %s: %+.3f %+.3f px (expected -2.5 +1.5)\n",
               jax.names[kMoved].c_str(),
               recovered.x(),
               recovered.y());
-  EXPECT_NEAR(recovered.x(), -2.5, 0.2);
-  EXPECT_NEAR(recovered.y(), +1.5, 0.2);
+  // Issue 6 asks for 0.2 px; with the scene-translation gauge it comes back to 0.001 px
+  // (an image-space mean over the other views left 0.10 px).
+  EXPECT_NEAR(recovered.x(), -2.5, 0.05);
+  EXPECT_NEAR(recovered.y(), +1.5, 0.05);
 }
 
 }  // namespace

@@ -126,24 +126,50 @@ TEST_F(TrainCli, EogsppPresetPrintsItsOptionsAndReportsTheStop) {
                                    "train.early_stop_patience=2",
                                    "--set",
                                    "train.early_stop_check_every=1",
-                                   "--set",
-                                   "train.opacity_reset_interval=20",
                                    "--threads",
                                    "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("effective options (preset eogspp): {"));
-  // The preset stops at the end of the reset cycle once the patience has run out.
-  EXPECT_THAT(r.out, HasSubstr("\"early_stop_at_cycle_end\":true"));
-  EXPECT_THAT(r.out,
-              HasSubstr("then trained to the end of its opacity-reset cycle (iteration 19)"));
   EXPECT_THAT(r.out, HasSubstr("\"flow_estimator\":\"dis\""));
+  EXPECT_THAT(r.out, HasSubstr("\"opacity_reset_interval\":3000"));
   EXPECT_THAT(r.out, HasSubstr("\"mode\":\"3pan\""));
   EXPECT_THAT(r.out, HasSubstr("stopped: "));
   const auto report = nlohmann::json::parse(ReadBytes(run / "train_report.json"));
   EXPECT_EQ(report["options"]["flow_estimator"], "dis");
   EXPECT_EQ(report["options"]["early_stop_patience"], 2);
   EXPECT_EQ(report["stop"]["iteration"], report["iterations"]);
+  EXPECT_TRUE(report["stop"].contains("reason"));
+}
+
+// The preset stops at the end of the opacity-reset cycle once the patience has run out (a short
+// reset interval here, so that the deferred stop falls inside the run).
+TEST_F(TrainCli, EogsppPresetStopsAtTheEndOfTheResetCycle) {
+  const fs::path run = tmp_ / "pp_cycle";
+  const CommandResult r = RunEogs({"train",
+                                   scene_,
+                                   "-o",
+                                   run.string(),
+                                   "--preset",
+                                   "eogspp",
+                                   "--iterations",
+                                   "30",
+                                   "--set",
+                                   "train.flow_start_iteration=10",
+                                   "--set",
+                                   "train.early_stop_patience=2",
+                                   "--set",
+                                   "train.early_stop_check_every=1",
+                                   "--set",
+                                   "train.opacity_reset_interval=20",
+                                   "--threads",
+                                   "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\"early_stop_at_cycle_end\":true"));
+  EXPECT_THAT(r.out,
+              HasSubstr("then trained to the end of its opacity-reset cycle (iteration 19)"));
+  const auto report = nlohmann::json::parse(ReadBytes(run / "train_report.json"));
   EXPECT_EQ(report["iterations"], 19);
+  EXPECT_EQ(report["stop"]["iteration"], report["iterations"]);
   EXPECT_TRUE(report["stop"]["early_stopped"].get<bool>());
 }
 

@@ -36,6 +36,7 @@ const std::vector<Field>& Fields() {
       {"pan_from_rgb", &TrainOptions::pan_from_rgb},
       {"stretch_low_percentile", &TrainOptions::stretch_low_percentile},
       {"stretch_high_percentile", &TrainOptions::stretch_high_percentile},
+      {"target_gain", &TrainOptions::target_gain},
       {"image_downsample", &TrainOptions::image_downsample},
       {"target_density_per_m3", &TrainOptions::target_density_per_m3},
       {"init_box_margin", &TrainOptions::init_box_margin},
@@ -189,6 +190,7 @@ void TrainOptions::Check(const std::string& source) const {
           "in (50, 100]",
           stretch_high_percentile,
           s);
+  Require(target_gain > 0 && target_gain <= 1, "target_gain", "in (0, 1]", target_gain, s);
   Require(image_downsample >= 1, "image_downsample", ">= 1", image_downsample, s);
   Require(target_density_per_m3 > 0 && std::isfinite(target_density_per_m3),
           "target_density_per_m3",

@@ -33,6 +33,9 @@ struct TrainOptions {
   std::string pan_from_rgb = "mean";
   double stretch_low_percentile = 0.5;    // 11/16-bit inputs: DN at this percentile -> 0, [0, 50)
   double stretch_high_percentile = 99.5;  // ... and at this one -> 1, (50, 100]
+  // Targets = target_gain × the scaled DN (our addition; 1 = the reference's /255), (0, 1]:
+  // the DN mapped to 1 becomes dn_high / target_gain.
+  double target_gain = 1.0;
   // Train on the images reduced k times per axis (k×k block means; our addition, 1 = the
   // reference's full resolution). The cameras keep their normalised coordinates, so the model
   // and every export stay at full resolution; only the training rasters shrink (about k² fewer

@@ -54,6 +54,7 @@ std::vector<util::ImageF> MakeTrainingTargets(const std::vector<util::ImageF>& d
       throw InputError("train: the images have no contrast for the percentile stretch (DN " +
                        std::to_string(s.dn_low) + " to " + std::to_string(s.dn_high) + ")");
   }
+  s.dn_high = s.dn_low + (s.dn_high - s.dn_low) / options.target_gain;
   const float offset = static_cast<float>(s.dn_low);
   const float inv = static_cast<float>(1.0 / (s.dn_high - s.dn_low));
   const auto scaled = [&](float dn) { return (dn - offset) * inv; };

@@ -1,8 +1,8 @@
 // Training targets of METHOD §1.8: raw DN images scaled to [0, 1] and arranged for the image
 // mode. Scaling: 8-bit data / 255; 11- and 16-bit data by one percentile stretch shared by all
 // views and bands, (DN − DN_lo)/(DN_hi − DN_lo) with DN_lo, DN_hi the stretch_low/high
-// percentiles of every sample of every given view. Targets are then clamped to [0, 1] (the
-// reference's clamper).
+// percentiles of every sample of every given view; then multiplied by train.target_gain (1 = the
+// reference). Targets are then clamped to [0, 1] (the reference's clamper).
 // Modes: rgb (3 bands -> 3 channels), 3pan (PAN repeated into 3 channels), pan1 (1 channel).
 // A 3-band input in a PAN mode uses a PAN-equivalent computed on the scaled bands, then clamped:
 //   wv3_mix: PAN = 0.438469·R + 1.1331377·G − 0.6794343·B + 0.0016913427 (the WorldView-3 mix

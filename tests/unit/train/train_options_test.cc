@@ -130,6 +130,19 @@ TEST(TrainOptions, BooleanAndFlowOptionsParseAndCheck) {
   o.image_downsample = 0;
   EXPECT_THROW(o.Check(), ConfigError);
   o = TrainOptions{};
+  ApplyTrainOverride("train.target_gain=0.35", &o);
+  EXPECT_EQ(o.target_gain, 0.35);
+  EXPECT_NO_THROW(o.Check());
+  for (const double bad : {0.0, -0.5, 1.5}) {
+    o.target_gain = bad;
+    try {
+      o.Check();
+      FAIL();
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("'train.target_gain' must be in (0, 1]"));
+    }
+  }
+  o = TrainOptions{};
   ApplyTrainOverride("train.flow_dis_refinement_iterations=0", &o);
   EXPECT_EQ(o.flow_dis_refinement_iterations, 0);
   EXPECT_NO_THROW(o.Check());

@@ -98,6 +98,30 @@ TEST(MakeTrainingTargets, SixteenBitPercentileStretchSharedByViews) {
   EXPECT_FLOAT_EQ(t[1].data()[0], 1.0f);
 }
 
+// target_gain scales the targets after the DN scaling, and the recorded DN mapped to 1 moves
+// with it (dn_low stays).
+TEST(MakeTrainingTargets, TargetGainDarkensTheTargetsAndMovesTheWhitePoint) {
+  TrainOptions o;
+  o.target_gain = 0.4;
+  TargetScaling s;
+  const auto t = MakeTrainingTargets({Rgb(255, 51, 0)}, {"v"}, 8, o, &s);
+  EXPECT_FLOAT_EQ(t[0].at(0, 0, 0), 0.4f);
+  EXPECT_FLOAT_EQ(t[0].at(1, 1, 1), 0.08f);
+  EXPECT_FLOAT_EQ(t[0].at(2, 0, 1), 0.0f);
+  EXPECT_DOUBLE_EQ(s.dn_low, 0);
+  EXPECT_DOUBLE_EQ(s.dn_high, 255 / 0.4);
+  o.mode = "pan1";
+  o.stretch_low_percentile = 0;
+  o.stretch_high_percentile = 100;
+  util::ImageF a(1, 1, 2);
+  a.data() = {100, 500};
+  const auto p = MakeTrainingTargets({a}, {"a"}, 11, o, &s);
+  EXPECT_DOUBLE_EQ(s.dn_low, 100);
+  EXPECT_DOUBLE_EQ(s.dn_high, 100 + 400 / 0.4);
+  EXPECT_FLOAT_EQ(p[0].data()[0], 0.0f);
+  EXPECT_FLOAT_EQ(p[0].data()[1], 0.4f);
+}
+
 TEST(MakeTrainingTargets, RgbModeNeedsThreeBands) {
   TrainOptions o;
   TargetScaling s;
